@@ -1,0 +1,1 @@
+"""Execution backends: the only modules that know how particle bodies are launched."""

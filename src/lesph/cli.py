@@ -1,0 +1,166 @@
+"""Command line: ``lesph run``, ``lesph bench``, ``lesph cases``.
+
+    lesph run [CASE] [--set key=value ...] [--out DIR]
+    lesph run --restart RUN_DIR [--set time.t_end=...]
+    lesph bench [--sizes 150,300,600] [--json FILE]
+
+CASE is a built-in case name (``lesph cases`` lists them) or a TOML file.  Errors in the input
+print one line ``lesph: error: ...`` and exit with status 2; a run that blows up exits with 3
+after keeping its last good checkpoint.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+import warnings
+from pathlib import Path
+
+EXIT_USAGE = 2
+EXIT_BLOWUP = 3
+
+
+def _fail(msg: str, code: int = EXIT_USAGE):
+    print(f"lesph: error: {msg}", file=sys.stderr)
+    return code
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2, like every other input error
+        print(f"lesph: error: {message} (see lesph {self.prog.split()[-1]} --help)",
+              file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="lesph", description="LES-SPH solver for turbulent flows")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser)
+    r = sub.add_parser("run", help="run a case")
+    r.add_argument("case", nargs="?", help="built-in case name or TOML case file "
+                   "(default: the embedded Taylor-Green case)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a parameter, e.g. --set taylor_green.Re=1000 (repeatable)")
+    r.add_argument("--out", help="run directory (default: runs/<case>-<date>-<time>)")
+    r.add_argument("--restart", metavar="RUN_DIR", help="continue RUN_DIR from its last "
+                   "checkpoint")
+    r.add_argument("--quiet", action="store_true", help="no progress output")
+    b = sub.add_parser("bench", help="time the right-hand side and the step")
+    b.add_argument("--scheme", default="delta_sph")
+    b.add_argument("--sizes", default="150,300,600",
+                   help="comma-separated L/dx values (N = (L/dx)^2); default 150,300,600")
+    b.add_argument("--threads", default="1,all", help="thread counts, e.g. 1,2 or 1,all")
+    b.add_argument("--repeats", type=int, default=5, help="timed repetitions (median is kept)")
+    b.add_argument("--json", default="bench.json", help="JSON output file")
+    sub.add_parser("cases", help="list built-in cases, schemes and their parameters")
+    return p
+
+
+def _raw_config(args) -> tuple[dict, str]:
+    from .cases import CASES, DEFAULT_CASE
+    from .config import ConfigError, load_toml, parse_override, set_dotted
+    if args.case is None:
+        raw, label = {"case": DEFAULT_CASE}, DEFAULT_CASE
+    elif args.case in CASES:
+        raw, label = {"case": args.case}, args.case
+    elif args.case.endswith(".toml") or os.path.exists(args.case):
+        raw, label = load_toml(args.case), Path(args.case).stem
+    else:
+        raise ConfigError(f"unknown case {args.case!r}: not a built-in case "
+                          f"({', '.join(sorted(CASES))}) and no such file")
+    for item in args.set:
+        k, v = parse_override(item)
+        set_dotted(raw, k, v)
+    return raw, label
+
+
+def cmd_run(args) -> int:
+    from .config import ConfigError, parse_override
+    from .io import CheckpointError
+    from .runconfig import resolve
+    from .simulation import BlowUp, RunDirError, restart, start
+    progress = not args.quiet
+    try:
+        if args.restart:
+            if args.case or args.out:
+                return _fail("--restart takes no CASE or --out: the run directory has both")
+            overrides = dict(parse_override(s) for s in args.set)
+            sim = restart(args.restart, overrides, progress=progress)
+        else:
+            raw, label = _raw_config(args)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                params = resolve(raw)
+            for w in caught:
+                print(f"lesph: warning: {w.message}", file=sys.stderr)
+            out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
+            print(f"lesph: {params['case']} with {params['scheme']} -> {out}", file=sys.stderr)
+            sim = start(params, out, progress=progress)
+    except (ConfigError, RunDirError, CheckpointError) as e:
+        return _fail(str(e))
+    except BlowUp as e:
+        return _fail(f"{e}; the last good checkpoint is kept", EXIT_BLOWUP)
+    s = sim.summary()
+    print(f"lesph: done: t = {sim.t:.6g}, {sim.step_count} steps, E_K = {s['E_K']:.6g}, "
+          f"max|u| = {s['u_max']:.6g}; open {sim.run_dir / 'particles.pvd'} in ParaView",
+          file=sys.stderr)
+    return 0
+
+
+def cmd_cases(args) -> int:
+    from .cases import CASES
+    from .config import SECTIONS
+    from .schemes import SCHEMES
+
+    def show(title, spec):
+        print(f"[{title}]")
+        for k, p in spec.items():
+            print(f"  {k} = {p.default!r:<10}  {p.doc}")
+    for name, c in CASES.items():
+        print(f"case {name}: {c.DOC}")
+        show(name, c.PARAMS)
+    for name, s in SCHEMES.items():
+        print(f"scheme {name}")
+        show(name, s.PARAMS)
+    for name, spec in SECTIONS.items():
+        show(name, spec)
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from .bench import run_bench
+    try:
+        sizes = [int(s) for s in args.sizes.split(",") if s]
+    except ValueError:
+        return _fail(f"--sizes: expected comma-separated integers, got {args.sizes!r}")
+    if not sizes or min(sizes) < 16:
+        return _fail("--sizes: every L/dx must be >= 16")
+    threads = []
+    for t in args.threads.split(","):
+        if t == "all":
+            threads.append(0)
+        elif t.isdigit() and int(t) > 0:
+            threads.append(int(t))
+        else:
+            return _fail(f"--threads: expected positive integers or 'all', got {t!r}")
+    if args.repeats < 1:
+        return _fail("--repeats: must be >= 1")
+    from .schemes import SCHEMES
+    if args.scheme not in SCHEMES:
+        return _fail(f"--scheme: unknown scheme {args.scheme!r}; available: "
+                     f"{', '.join(sorted(SCHEMES))}")
+    run_bench(args.scheme, sizes, threads, args.repeats, args.json)
+    return 0
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    if args.command is None:
+        _parser().print_help()
+        return EXIT_USAGE
+    return {"run": cmd_run, "bench": cmd_bench, "cases": cmd_cases}[args.command](args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

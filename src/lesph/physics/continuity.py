@@ -1,0 +1,13 @@
+"""Continuity-equation pair terms."""
+
+from ._jit import physics
+
+
+@physics
+def velocity_divergence_ij(rho_i, u_ji_dot_gradW, V_j):
+    """-rho_i (u_j - u_i) . grad_i W_ij V_j: one pair of -rho div(u)   [Headway eq. 18, 1st term].
+
+    With delta u = 0 (delta-SPH, delta-LES) this is the whole convective part of d rho_i/dt.
+    Units: kg m^-3 s^-1.
+    """
+    return -rho_i * u_ji_dot_gradW * V_j

@@ -1,0 +1,33 @@
+"""Momentum-equation pair terms.  Each returns the scalar c_ij of a contribution c_ij grad_i W_ij."""
+
+from ._jit import physics
+
+
+@physics
+def pressure_acceleration_ij(p_i, p_j, rho_i, V_j):
+    """-(p_j + p_i)/rho_i V_j: symmetric SPH pressure gradient, -grad p / rho   [Headway eq. 18].
+
+    Contribution to du_i/dt is c_ij grad_i W_ij.  The sum p_j + p_i (not p_j - p_i) makes
+    m_i c_ij grad_i W_ij antisymmetric in (i, j), so total momentum is conserved exactly.
+    Units of c_ij grad W: m s^-2.
+    """
+    return -(p_j + p_i) * V_j / rho_i
+
+
+@physics
+def pi_ij(u_ji_dot_x_ji, r2):
+    """pi_ij = u_ji . x_ji / |x_ji|^2   [Headway eq. 18; Monaghan-Gingold]. Units: 1/s."""
+    return u_ji_dot_x_ji / r2
+
+
+@physics
+def viscous_acceleration_ij(alpha_ij, pi, rho0, rho_i, K, V_j):
+    """(rho0/rho_i) K alpha_ij pi_ij V_j: Monaghan-Gingold viscous term   [Headway eq. 18].
+
+    K = 2(d + 2) makes K sum_j alpha pi_ij grad_i W_ij V_j approximate
+    alpha (Laplacian u + 2 grad div u) [Colagrossi et al. 2011].  alpha_ij is a kinematic
+    viscosity (m^2/s): nu for delta-SPH, nu + harmonic mean of nu^T for the LES schemes.
+    Contribution to du_i/dt is c_ij grad_i W_ij; m_i c_ij = rho0 K alpha_ij pi_ij V_i V_j is
+    symmetric in (i, j) (pi_ij is), so the pair forces cancel and momentum is conserved.
+    """
+    return (rho0 / rho_i) * K * alpha_ij * pi * V_j

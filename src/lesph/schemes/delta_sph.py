@@ -1,0 +1,149 @@
+"""delta-SPH: linear EOS, delta-SPH density diffusion, symmetric pressure, Monaghan-Gingold viscosity.
+
+Continuity  d rho_i/dt = -rho_i sum_j u_ji . grad_i W_ij V_j
+                         + delta h c0 sum_j psi^dSPH_ij . grad_i W_ij V_j     [spec §4]
+Momentum    du_i/dt    = -(1/rho_i) sum_j (p_j + p_i) grad_i W_ij V_j
+                         + (rho0/rho_i) K nu sum_j pi_ij grad_i W_ij V_j     [Headway eq. 18, nu_T = 0]
+Kinematics  dx_i/dt    = u_i,   p_i = c0^2 (rho_i - rho0)
+
+Passes per right-hand side:
+  1. <grad rho>^L_i (renormalised density gradient, needs B_i) — :func:`lesph.operators.gradient_body`
+  2. d rho_i/dt and du_i/dt — :func:`pass2_body`, built for a compile-time mask of TERMS.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from functools import lru_cache
+
+import numpy as np
+
+from .. import kernels, operators
+from ..backends import cpu
+from ..config import Param
+from ..physics.continuity import velocity_divergence_ij
+from ..physics.density_diffusion import delta_sph_diffusion_ij, psi_dot_gradW_ij
+from ..physics.eos import pressure_linear_i
+from ..physics.momentum import pi_ij, pressure_acceleration_ij, viscous_acceleration_ij
+from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
+from ..vec import vector_ops
+from .base import Rates, Scheme
+
+Pass2In = operators.inputs("DeltaSPHPass2In", "u rho p V gL rho0 c0 nu K delta")
+Pass2Out = namedtuple("DeltaSPHPass2Out", "drho du")
+EOSIn = namedtuple("EOSIn", "rho m rho0 c0")
+EOSOut = namedtuple("EOSOut", "p V")
+
+
+@operators.body_jit
+def eos_body(i, P, O):
+    """p_i from the linear EOS and V_i = m_i / rho_i."""
+    O.p[i] = pressure_linear_i(P.rho[i], P.rho0, P.c0)
+    O.V[i] = P.m[i] / P.rho[i]
+
+
+@lru_cache(maxsize=None)
+def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True):
+    """Gather body for d rho_i/dt and du_i/dt; the flags prune terms at compile time."""
+    v = vector_ops(DIM)
+    load, store, zero, disp, dot, scale, axpy = (
+        v.load, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
+    F = kernels.wendland_c2_F
+
+    @operators.body_jit
+    def body(i, P, O):
+        xi = load(P.x, i)
+        ui = load(P.u, i)
+        gLi = load(P.gL, i)
+        rho_i = P.rho[i]
+        p_i = P.p[i]
+        drho = 0.0
+        acc = zero()
+        for k in range(P.nnbr[i]):
+            j = P.nbr[i, k]
+            x_ji = disp(xi, P.x, j, P.L, P.per)
+            r2 = dot(x_ji, x_ji)
+            if r2 >= P.R2:
+                continue
+            Fij = F(np.sqrt(r2), P.h, P.alpha)
+            gradW = scale(-Fij, x_ji)          # grad_i W_ij = F x_ij, points towards j
+            V_j = P.V[j]
+            u_ji = axpy(-1.0, ui, load(P.u, j))
+            if CONTINUITY:
+                drho += velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j)
+            if DIFFUSION:
+                psi = psi_dot_gradW_ij(rho_i, P.rho[j], dot(gLi, x_ji), dot(load(P.gL, j), x_ji),
+                                       r2, -Fij * r2)
+                drho += delta_sph_diffusion_ij(P.delta, P.h, P.c0, psi, V_j)
+            c = 0.0
+            if PRESSURE:
+                c += pressure_acceleration_ij(p_i, P.p[j], rho_i, V_j)
+            if VISCOUS:
+                c += viscous_acceleration_ij(P.nu, pi_ij(dot(u_ji, x_ji), r2), P.rho0, rho_i,
+                                             P.K, V_j)
+            acc = axpy(c, gradW, acc)
+        O.drho[i] = drho
+        store(O.du, i, acc)
+
+    return body
+
+
+class DeltaSPH(Scheme):
+    name = "delta_sph"
+    PARAMS = {
+        "delta": Param(float, 0.1, "delta-SPH diffusion coefficient delta [spec §4]", lo=0.0),
+    }
+    TERMS = ("continuity", "diffusion", "pressure", "viscous")
+
+    def __init__(self, params, setup):
+        super().__init__(params, setup)
+        self.K = 2.0 * (setup.dim + 2)          # K = 2(d + 2)  [Headway eq. 18]
+        self._work = {}
+
+    def _arrays(self, n):
+        if self._work.get("n") != n:
+            d = self.setup.dim
+            self._work = dict(n=n, p=np.empty(n), V=np.empty(n))
+        return self._work
+
+    def eos(self, rho, m):
+        """(p, V) for every particle."""
+        w = self._arrays(rho.size)
+        s = self.setup
+        cpu.launch(eos_body, rho.size, EOSIn(rho, m, s.rho0, s.c0), EOSOut(w["p"], w["V"]))
+        return w["p"], w["V"]
+
+    def rhs(self, x, u, rho, m, nlist, terms=None):
+        s = self.setup
+        terms = self.TERMS if terms is None else tuple(terms)
+        unknown = set(terms) - set(self.TERMS)
+        if unknown:
+            raise ValueError(f"unknown delta_sph terms {sorted(unknown)}; known: {self.TERMS}")
+        dim, n = x.shape
+        p, V = self.eos(rho, m)
+        geo = operators.geometry(x, nlist, s.h)
+        if "diffusion" in terms:
+            gL = operators.GradientOut(np.empty((dim, n)))
+            cpu.launch(operators.gradient_body(dim), n, operators.GradientIn(*geo, V, rho), gL)
+            gL = gL.grad
+        else:
+            gL = np.zeros((dim, n))
+        out = Pass2Out(np.empty(n), np.empty((dim, n)))
+        body = pass2_body(dim, *(t in terms for t in self.TERMS))
+        cpu.launch(body, n, Pass2In(*geo, u, rho, p, V, gL, s.rho0, s.c0, s.nu, self.K,
+                                    float(self.params["delta"])), out)
+        return Rates(u, out.du, out.drho)
+
+    def dt_limits(self, u, rates, cfl):
+        s = self.setup
+        umax = float(np.sqrt((u * u).sum(axis=0)).max())
+        amax = float(np.sqrt((rates.dudt ** 2).sum(axis=0)).max())
+        return {
+            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, umax),
+            "viscous": dt_viscous(cfl["viscous"], s.h, s.nu),
+            "force": dt_force(cfl["force"], s.h, amax),
+        }
+
+    def fields(self, x, u, rho, m, nlist):
+        p, V = self.eos(rho, m)
+        return {"p": p.copy(), "V": V.copy()}

@@ -1,0 +1,375 @@
+"""The time loop: dt rule, neighbour maintenance, schedules (snapshots, checkpoints, time
+series), blow-up detection, restart.
+
+Run directory layout::
+
+    RUN/params.toml           resolved parameters (a valid case file: ``lesph run RUN/params.toml``)
+    RUN/versions.json         versions of lesph and its dependencies
+    RUN/timeseries.csv        t, step, dt, binding dt limit, energies, momentum, max|u|, rho range
+    RUN/particles.pvd         ParaView index of the snapshots
+    RUN/particles/snap_NNNNN.vtp
+    RUN/checkpoints/ckpt_SSSSSSSS.h5   HDF5 restart files (the last ``checkpoint_keep``)
+
+Every file is written atomically (temporary name, then rename).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__, diagnostics, io
+from .backends import cpu
+from .cases import CASES
+from .config import ConfigError, dumps_toml
+from .integrators import RK4
+from .kernels import SUPPORT_Q
+from .neighbours import NeighbourList
+from .particles import Particles
+from .progress import Progress
+from .schemes import SCHEMES
+
+
+class BlowUp(RuntimeError):
+    """The run became unphysical (NaN/Inf, density out of band, particle lost)."""
+
+
+class RunDirError(RuntimeError):
+    """A run directory cannot be created, written or restarted from."""
+
+
+SERIES_BASE = ["t", "step", "dt", "dt_limit", "E_K", "E_C"]
+
+
+def versions() -> dict:
+    import h5py
+    import numba
+    out = {"lesph": __version__, "python": sys.version.split()[0], "numpy": np.__version__,
+           "numba": numba.__version__, "h5py": h5py.__version__,
+           "platform": platform.platform()}
+    try:
+        import subprocess
+        here = Path(__file__).resolve().parent
+        r = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True,
+                           text=True, timeout=5)
+        if r.returncode == 0:
+            out["git_commit"] = r.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return out
+
+
+class Simulation:
+    """One run: built from resolved parameters (see :func:`lesph.runconfig.resolve`)."""
+
+    def __init__(self, params: dict, run_dir: str | os.PathLike | None = None):
+        self.params = params
+        self.case = CASES[params["case"]]
+        self.case_params = params[params["case"]]
+        self.setup = self.case.setup(self.case_params)
+        self.scheme = SCHEMES[params["scheme"]](params[params["scheme"]], self.setup)
+        num = params["numerics"]
+        self.threads = cpu.set_threads(num["threads"])
+        self.nlist = NeighbourList(self.setup.box, SUPPORT_Q * self.setup.h,
+                                   num["neighbour_skin"] * self.setup.dx)
+        self.integrator = RK4()
+        self.tp = params["time"]
+        self.op = params["output"]
+        self.cfl = {"acoustic": self.tp["cfl_acoustic"], "viscous": self.tp["cfl_viscous"],
+                    "force": self.tp["cfl_force"]}
+        self.run_dir = Path(run_dir) if run_dir is not None else None
+        self.state: Particles | None = None
+        self.t = 0.0
+        self.step_count = 0
+        self.dt = 0.0
+        self.dt_limit = ""
+        self.series: list[list] = []
+        self.snapshot_index = 0
+        self.next_snapshot = 0.0
+        self.next_checkpoint = 0.0
+        self.pvd = None
+        self.rhs_evals = 0
+
+    # ------------------------------------------------------------------ state and neighbours
+    def initialise(self) -> None:
+        """Initial particles from the case; first neighbour build (with reordering)."""
+        self.state = self.case.particles(self.case_params, self.setup)
+        self._rebuild(reorder=True)
+        self.next_snapshot = 0.0
+        self.next_checkpoint = self.op["checkpoint_every"] or np.inf
+
+    def _rebuild(self, reorder: bool) -> None:
+        st = self.state
+        order, cell_start, coords = self.nlist.sort(st.x)
+        if reorder:
+            # physical reordering by cell keeps the neighbours of i close to i in memory
+            st.permute(order)
+            self.nlist.build(st.x, (np.arange(st.n), cell_start,
+                                    np.ascontiguousarray(coords[:, order])))
+        else:
+            self.nlist.build(st.x, (order, cell_start, coords))
+
+    def _stage_rhs(self, x, u, rho, stage):
+        if not self.nlist.valid(x):
+            self.nlist.build(x)
+        self.rhs_evals += 1
+        return self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
+
+    def choose_dt(self, rates) -> tuple[float, str]:
+        if self.tp["dt"] > 0:
+            return self.tp["dt"], "fixed"
+        limits = self.scheme.dt_limits(self.state.u, rates, self.cfl)
+        name = min(limits, key=limits.get)
+        return limits[name], name
+
+    def step(self) -> None:
+        """One RK4 step (the first-stage rates also give the force limit of dt)."""
+        st = self.state
+        if not self.nlist.valid(st.x):
+            self._rebuild(reorder=True)
+        self.rhs_evals += 1
+        k1 = self.scheme.rhs(st.x, st.u, st.rho, st.m, self.nlist)
+        dt, name = self.choose_dt(k1)
+        t_end = self.tp["t_end"]
+        if self.t + dt * (1 + 1e-9) >= t_end:
+            dt = t_end - self.t
+            name += ",t_end"
+        st.x, st.u, st.rho = self.integrator.step(st.x, st.u, st.rho, dt, self._stage_rhs,
+                                                  self.setup.box.wrap, first_rates=k1)
+        self.step_count += 1
+        # the last step lands exactly on t_end
+        self.t = t_end if name.endswith(",t_end") else self.t + dt
+        self.dt, self.dt_limit = dt, name
+        self._check_health()
+
+    def _check_health(self) -> None:
+        st = self.state
+        i, why = diagnostics.first_bad_particle(st.x, st.u, st.rho, self.setup.rho0,
+                                                self.params["numerics"]["rho_band"])
+        if i is None:
+            lost = self.setup.box.outside(st.x)
+            if lost.size:
+                i, why = int(lost[0]), "left the domain"
+        if i is not None:
+            raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: particle "
+                         f"{int(st.id[i])} at x = {np.array2string(st.x[:, i], precision=4)}: "
+                         f"{why}")
+
+    # ------------------------------------------------------------------ diagnostics
+    def summary(self) -> dict:
+        st = self.state
+        return diagnostics.summary(st.u, st.rho, st.m, self.setup.rho0, self.setup.c0)
+
+    def series_columns(self) -> list[str]:
+        dims = "xyz"[: self.setup.dim]
+        return SERIES_BASE + [f"P_{c}" for c in dims] + [
+            "sum_m_abs_u", "u_max", "rho_min", "rho_max", "neighbour_builds", "wall_s"]
+
+    def record(self) -> None:
+        s = self.summary()
+        row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"]]
+        row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
+        row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"], self.nlist.builds,
+                time.perf_counter() - self._wall0]
+        self.series.append(row)
+
+    # ------------------------------------------------------------------ run directory
+    def create_run_dir(self) -> None:
+        d = self.run_dir
+        if d is None:
+            return
+        if d.exists() and (not d.is_dir() or any(d.iterdir())):
+            raise RunDirError(f"output directory {d} already exists and is not empty; choose "
+                              f"another --out, or continue it with --restart {d}")
+        try:
+            (d / "particles").mkdir(parents=True, exist_ok=True)
+            (d / "checkpoints").mkdir(exist_ok=True)
+            io.atomic_write_text(d / "params.toml", dumps_toml(self.params))
+            io.atomic_write_text(d / "versions.json", json.dumps(versions(), indent=2) + "\n")
+        except OSError as e:
+            raise RunDirError(f"output directory {d} is not writable: {e.strerror or e}") from None
+        self.pvd = io.PVDIndex(d / "particles.pvd")
+
+    def fields(self) -> dict:
+        st = self.state
+        out = {"velocity": st.u, "rho": st.rho, "m": st.m, "id": st.id}
+        out.update(self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist))
+        return out
+
+    def write_snapshot(self, name: str | None = None) -> Path | None:
+        if self.run_dir is None:
+            return None
+        if name is None:
+            rel = f"particles/snap_{self.snapshot_index:05d}.vtp"
+        else:
+            rel = name
+        path = self.run_dir / rel
+        io.write_vtp(path, self.state.x, self.fields(), time=self.t)
+        if name is None:
+            self.pvd.add(self.t, rel)
+            self.snapshot_index += 1
+        return path
+
+    def write_series(self) -> None:
+        if self.run_dir is not None:
+            io.write_csv(self.run_dir / "timeseries.csv", self.series_columns(), self.series)
+
+    def checkpoint_paths(self) -> list[Path]:
+        return sorted((self.run_dir / "checkpoints").glob("ckpt_*.h5"))
+
+    def write_checkpoint(self) -> Path | None:
+        if self.run_dir is None:
+            return None
+        self.write_series()
+        st = self.state
+        path = self.run_dir / "checkpoints" / f"ckpt_{self.step_count:08d}.h5"
+        arrays = {"x": st.x, "u": st.u, "rho": st.rho, "m": st.m, "id": st.id,
+                  "x_build": self.nlist.x_build}
+        attrs = {"t": self.t, "step": self.step_count, "dt": self.dt, "dt_limit": self.dt_limit,
+                 "snapshot_index": self.snapshot_index, "next_snapshot": self.next_snapshot,
+                 "next_checkpoint": self.next_checkpoint, "neighbour_builds": self.nlist.builds,
+                 "n_series": len(self.series), "params": self.params, "lesph": __version__}
+        io.write_checkpoint(path, arrays, attrs)
+        for old in self.checkpoint_paths()[: -self.op["checkpoint_keep"]]:
+            old.unlink(missing_ok=True)
+        return path
+
+    def load_checkpoint(self, path: Path) -> None:
+        arrays, attrs = io.read_checkpoint(path)
+        try:
+            self.state = Particles(arrays["x"], arrays["u"], arrays["rho"], arrays["m"],
+                                   arrays["id"])
+            x_build = arrays["x_build"]
+            self.t = float(attrs["t"])
+            self.step_count = int(attrs["step"])
+            self.dt = float(attrs["dt"])
+            self.dt_limit = str(attrs["dt_limit"])
+            self.snapshot_index = int(attrs["snapshot_index"])
+            self.next_snapshot = float(attrs["next_snapshot"])
+            self.next_checkpoint = float(attrs["next_checkpoint"])
+            builds = int(attrs["neighbour_builds"])
+            n_series = int(attrs["n_series"])
+        except (KeyError, ValueError, TypeError) as e:
+            raise io.CheckpointError(f"checkpoint {path} is incomplete: {e}") from None
+        if self.state.dim != self.setup.dim:
+            raise io.CheckpointError(f"checkpoint {path} is {self.state.dim}D, run is "
+                                     f"{self.setup.dim}D")
+        # rebuild the neighbour table exactly as it was (same positions, same cell order), so
+        # that a restarted run is bitwise identical to an uninterrupted one
+        self.nlist.build(x_build)
+        self.nlist.builds = builds
+        csv = self.run_dir / "timeseries.csv"
+        if csv.exists():
+            _, rows = io.read_csv(csv)
+            self.series = [self._typed_row(r) for r in rows[:n_series]]
+        self.pvd = io.PVDIndex(self.run_dir / "particles.pvd")
+        self.pvd.truncate_after(self.t)
+
+    @staticmethod
+    def _typed_row(r):
+        r = list(r)
+        r[1] = int(r[1])
+        return r
+
+    # ------------------------------------------------------------------ main loop
+    def run(self, progress: bool = True) -> None:
+        """Advance to time.t_end (or time.max_steps), writing outputs on their schedules."""
+        self._wall0 = time.perf_counter()
+        t_end, max_steps = self.tp["t_end"], self.tp["max_steps"]
+        every_snap = self.op["snapshot_every"]
+        every_ck, every_ck_steps = self.op["checkpoint_every"], self.op["checkpoint_every_steps"]
+        if self.step_count == 0 and not self.series:
+            self.record()
+            self.write_snapshot()
+            self.next_snapshot = every_snap if every_snap > 0 else np.inf
+            self.write_series()
+        bar = Progress(self.t, t_end, self.op["log_every"], enabled=progress)
+        eps = 1e-9 * t_end
+        try:
+            while self.t < t_end - eps and (max_steps == 0 or self.step_count < max_steps):
+                try:
+                    self.step()
+                except BlowUp:
+                    self.write_series()
+                    if self.run_dir is not None:
+                        self.write_snapshot("blowup.vtp")
+                    raise
+                if self.step_count % self.op["series_every"] == 0:
+                    self.record()
+                if self.t >= self.next_snapshot - eps:
+                    self.write_snapshot()
+                    while self.next_snapshot <= self.t + eps:
+                        self.next_snapshot += every_snap
+                    self.write_series()
+                ck = self.t >= self.next_checkpoint - eps
+                if every_ck_steps and self.step_count % every_ck_steps == 0:
+                    ck = True
+                if ck:
+                    while self.next_checkpoint <= self.t + eps:
+                        self.next_checkpoint += every_ck if every_ck > 0 else np.inf
+                    self.write_checkpoint()
+                bar.update(self.t, self.step_count, self.dt, self.dt_limit)
+        finally:
+            bar.close()
+        if not self.series or self.series[-1][1] != self.step_count:
+            self.record()
+        if self.pvd is not None and (not self.pvd.entries or self.pvd.entries[-1][0] < self.t):
+            self.write_snapshot()
+        self.write_checkpoint()
+        self.write_series()
+
+
+def start(params: dict, run_dir, progress=True) -> Simulation:
+    """Create a run directory, initialise and run."""
+    sim = Simulation(params, run_dir)
+    sim.create_run_dir()
+    sim.initialise()
+    sim.run(progress=progress)
+    return sim
+
+
+RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.")
+
+
+def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation:
+    """Continue the run in ``run_dir`` from its last readable checkpoint."""
+    from .config import load_toml, set_dotted
+    from .runconfig import resolve
+    d = Path(run_dir)
+    if not d.is_dir():
+        raise RunDirError(f"cannot restart: run directory {d} does not exist")
+    ptoml = d / "params.toml"
+    if not ptoml.is_file():
+        raise RunDirError(f"cannot restart: {d} has no params.toml (not a lesph run directory)")
+    raw = load_toml(ptoml)
+    for k, v in (overrides or {}).items():
+        if not any(k == o or (o.endswith(".") and k.startswith(o)) for o in RESTART_OVERRIDABLE):
+            raise ConfigError(f"{k}: cannot be changed on restart (only time.t_end, "
+                              f"time.max_steps and output.* can)")
+        set_dotted(raw, k, v)
+    params = resolve(raw)
+    sim = Simulation(params, d)
+    cks = sim.checkpoint_paths() if (d / "checkpoints").is_dir() else []
+    if not cks:
+        raise RunDirError(f"cannot restart: {d} has no checkpoint in {d / 'checkpoints'}")
+    errors = []
+    for ck in reversed(cks):
+        try:
+            sim.load_checkpoint(ck)
+            break
+        except io.CheckpointError as e:
+            errors.append(str(e))
+            print(f"warning: {e}; trying an older checkpoint", file=sys.stderr)
+    else:
+        raise RunDirError(f"cannot restart: no readable checkpoint in {d}: {errors[0]}")
+    if params != resolve(raw):  # pragma: no cover - defensive
+        raise RunDirError("parameters changed while restarting")
+    io.atomic_write_text(d / "params.toml", dumps_toml(params))
+    sim.run(progress=progress)
+    return sim

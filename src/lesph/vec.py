@@ -1,0 +1,185 @@
+"""Small-vector algebra on tuples, specialised for a compile-time dimension.
+
+Pair and particle bodies are written once, dimension-generic, in terms of these helpers; the
+factory :func:`vector_ops` returns njit functions for DIM = 2 or 3, so that a 2D run carries no
+dead z row (design notes §4).  Vectors are UniTuples of length DIM, matrices row-major UniTuples
+of length DIM*DIM.  Everything is ``inline="always"`` so a numba.cuda kernel can call it too.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from types import SimpleNamespace
+
+import numba as nb
+
+
+def _jit(f):
+    return nb.njit(inline="always", cache=True)(f)
+
+
+@lru_cache(maxsize=None)
+def vector_ops(DIM: int) -> SimpleNamespace:
+    if DIM == 2:
+        @_jit
+        def load(a, i):
+            return (a[0, i], a[1, i])
+
+        @_jit
+        def store(a, i, v):
+            a[0, i] = v[0]
+            a[1, i] = v[1]
+
+        @_jit
+        def zero():
+            return (0.0, 0.0)
+
+        @_jit
+        def disp(xi, x, j, L, per):
+            """Minimum-image x_j - x_i (= x_ji)."""
+            d0 = x[0, j] - xi[0]
+            d1 = x[1, j] - xi[1]
+            if per[0]:
+                if d0 > 0.5 * L[0]:
+                    d0 -= L[0]
+                elif d0 < -0.5 * L[0]:
+                    d0 += L[0]
+            if per[1]:
+                if d1 > 0.5 * L[1]:
+                    d1 -= L[1]
+                elif d1 < -0.5 * L[1]:
+                    d1 += L[1]
+            return (d0, d1)
+
+        @_jit
+        def dot(a, b):
+            return a[0] * b[0] + a[1] * b[1]
+
+        @_jit
+        def axpy(s, a, b):
+            """b + s a"""
+            return (b[0] + s * a[0], b[1] + s * a[1])
+
+        @_jit
+        def scale(s, a):
+            return (s * a[0], s * a[1])
+
+        @_jit
+        def mzero():
+            return (0.0, 0.0, 0.0, 0.0)
+
+        @_jit
+        def outer_axpy(s, a, b, M):
+            """M + s a⊗b  (row-major)."""
+            return (M[0] + s * a[0] * b[0], M[1] + s * a[0] * b[1],
+                    M[2] + s * a[1] * b[0], M[3] + s * a[1] * b[1])
+
+        @_jit
+        def matvec(M, v):
+            return (M[0] * v[0] + M[1] * v[1], M[2] * v[0] + M[3] * v[1])
+
+        @_jit
+        def mload(a, i):
+            return (a[0, i], a[1, i], a[2, i], a[3, i])
+
+        @_jit
+        def mstore(a, i, M):
+            a[0, i] = M[0]
+            a[1, i] = M[1]
+            a[2, i] = M[2]
+            a[3, i] = M[3]
+
+        @_jit
+        def inverse(M, tiny):
+            """Inverse of a 2x2 matrix; the identity when |det| <= tiny (degenerate support)."""
+            det = M[0] * M[3] - M[1] * M[2]
+            if abs(det) <= tiny:
+                return (1.0, 0.0, 0.0, 1.0)
+            r = 1.0 / det
+            return (M[3] * r, -M[1] * r, -M[2] * r, M[0] * r)
+
+    elif DIM == 3:
+        @_jit
+        def load(a, i):
+            return (a[0, i], a[1, i], a[2, i])
+
+        @_jit
+        def store(a, i, v):
+            a[0, i] = v[0]
+            a[1, i] = v[1]
+            a[2, i] = v[2]
+
+        @_jit
+        def zero():
+            return (0.0, 0.0, 0.0)
+
+        @_jit
+        def _mi(d, L, p):
+            if p:
+                if d > 0.5 * L:
+                    return d - L
+                if d < -0.5 * L:
+                    return d + L
+            return d
+
+        @_jit
+        def disp(xi, x, j, L, per):
+            """Minimum-image x_j - x_i (= x_ji)."""
+            return (_mi(x[0, j] - xi[0], L[0], per[0]),
+                    _mi(x[1, j] - xi[1], L[1], per[1]),
+                    _mi(x[2, j] - xi[2], L[2], per[2]))
+
+        @_jit
+        def dot(a, b):
+            return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+        @_jit
+        def axpy(s, a, b):
+            return (b[0] + s * a[0], b[1] + s * a[1], b[2] + s * a[2])
+
+        @_jit
+        def scale(s, a):
+            return (s * a[0], s * a[1], s * a[2])
+
+        @_jit
+        def mzero():
+            return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+        @_jit
+        def outer_axpy(s, a, b, M):
+            return (M[0] + s * a[0] * b[0], M[1] + s * a[0] * b[1], M[2] + s * a[0] * b[2],
+                    M[3] + s * a[1] * b[0], M[4] + s * a[1] * b[1], M[5] + s * a[1] * b[2],
+                    M[6] + s * a[2] * b[0], M[7] + s * a[2] * b[1], M[8] + s * a[2] * b[2])
+
+        @_jit
+        def matvec(M, v):
+            return (M[0] * v[0] + M[1] * v[1] + M[2] * v[2],
+                    M[3] * v[0] + M[4] * v[1] + M[5] * v[2],
+                    M[6] * v[0] + M[7] * v[1] + M[8] * v[2])
+
+        @_jit
+        def mload(a, i):
+            return (a[0, i], a[1, i], a[2, i], a[3, i], a[4, i], a[5, i], a[6, i], a[7, i], a[8, i])
+
+        @_jit
+        def mstore(a, i, M):
+            for k in range(9):
+                a[k, i] = M[k]
+
+        @_jit
+        def inverse(M, tiny):
+            """Inverse of a 3x3 matrix (adjugate / det); the identity when |det| <= tiny."""
+            c00 = M[4] * M[8] - M[5] * M[7]
+            c01 = M[5] * M[6] - M[3] * M[8]
+            c02 = M[3] * M[7] - M[4] * M[6]
+            det = M[0] * c00 + M[1] * c01 + M[2] * c02
+            if abs(det) <= tiny:
+                return (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+            r = 1.0 / det
+            return (c00 * r, (M[2] * M[7] - M[1] * M[8]) * r, (M[1] * M[5] - M[2] * M[4]) * r,
+                    c01 * r, (M[0] * M[8] - M[2] * M[6]) * r, (M[2] * M[3] - M[0] * M[5]) * r,
+                    c02 * r, (M[1] * M[6] - M[0] * M[7]) * r, (M[0] * M[4] - M[1] * M[3]) * r)
+    else:
+        raise ValueError(f"DIM must be 2 or 3, got {DIM}")
+
+    return SimpleNamespace(**{k: v for k, v in locals().items() if callable(v) and not k.startswith("_")})
