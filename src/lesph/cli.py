@@ -29,7 +29,7 @@ def _fail(msg: str, code: int = EXIT_USAGE):
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, like every other input error
-        print(f"lesph: error: {message} (see lesph {self.prog.split()[-1]} --help)",
+        print(f"lesph: error: {message} (see {self.prog} --help)",
               file=sys.stderr)
         raise SystemExit(EXIT_USAGE)
 

@@ -1,0 +1,71 @@
+"""Whole-run properties: momentum drift, restart and thread-count reproducibility."""
+
+import numpy as np
+import pytest
+
+from lesph.runconfig import resolve
+from lesph.simulation import Simulation, restart, start
+
+
+def tg_params(**over):
+    raw = {"taylor_green": {"L_dx": 24, "perturb": 0.2, "Re": 100.0},
+           "time": {"t_end": 10.0},
+           "output": {"snapshot_every": 0.0, "checkpoint_every": 0.0}}
+    for k, v in over.items():
+        sec, key = k.split("__")
+        raw.setdefault(sec, {})[key] = v
+    return resolve(raw)
+
+
+def state_of(sim):
+    """State in particle-id order (runs may reorder particles differently in memory)."""
+    st = sim.state
+    o = np.argsort(st.id)
+    return {"x": st.x[:, o], "u": st.u[:, o], "rho": st.rho[o]}
+
+
+def test_momentum_drift_500_steps():
+    sim = Simulation(tg_params(time__max_steps=500))
+    sim.initialise()
+    sim.run(progress=False)
+    assert sim.step_count == 500
+    s = sim.summary()
+    P = np.array([s["P_x"], s["P_y"]])
+    P0 = np.array([sim.series[0][6], sim.series[0][7]])
+    assert np.abs(P - P0).max() <= 1e-12 * s["sum_m_abs_u"]
+    # the particles moved and reordered: the test is not trivially on a frozen lattice
+    assert sim.nlist.builds > 5
+
+
+@pytest.mark.parametrize("skin", [1.0, 0.0])
+def test_restart_bitwise(tmp_path, skin):
+    # skin 1.0 dx rebuilds every few steps, so step n is not a build step and the restarted
+    # run must restore the neighbour table from the checkpointed build positions
+    n = 13
+    one = start(tg_params(time__max_steps=2 * n, numerics__neighbour_skin=skin),
+                tmp_path / "one", progress=False)
+    half = tmp_path / "half"
+    start(tg_params(time__max_steps=n, numerics__neighbour_skin=skin), half, progress=False)
+    two = restart(half, {"time.max_steps": 2 * n}, progress=False)
+    assert one.step_count == two.step_count == 2 * n
+    assert one.t == two.t
+    a, b = state_of(one), state_of(two)
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    # the restarted run continued the time series instead of starting a new one
+    assert [r[1] for r in two.series] == list(range(0, 2 * n + 1))
+
+
+def test_thread_count_bitwise():
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.fail("this test needs Numba to allow 2 threads (NUMBA_NUM_THREADS >= 2)")
+    out = []
+    for threads in (1, 2):
+        sim = Simulation(tg_params(time__max_steps=10, numerics__threads=threads))
+        assert sim.threads == threads
+        sim.initialise()
+        sim.run(progress=False)
+        out.append(state_of(sim))
+    for k in out[0]:
+        assert np.array_equal(out[0][k], out[1][k]), k
