@@ -23,15 +23,15 @@ from .vec import vector_ops
 GEOMETRY_FIELDS = ("x", "nbr", "nnbr", "L", "per", "h", "alpha", "R2")
 
 
-def inputs(name, fields):
-    """namedtuple type for a body's inputs: the geometry fields followed by ``fields``."""
-    return namedtuple(name, GEOMETRY_FIELDS + tuple(fields.split()))
+def inputs(name, fields, module):
+    """namedtuple type for a body's inputs: the geometry fields followed by ``fields``.
+
+    ``module`` must be the defining module's ``__name__`` and ``name`` its attribute name there:
+    the type is pickled by reference into Numba's cache index.
+    """
+    return namedtuple(name, GEOMETRY_FIELDS + tuple(fields.split()), module=module)
 
 
-def body_jit(f):
-    """Decorator for per-particle bodies.  Not inlined: Numba 0.6x loses the writes of an
-    ``inline="always"`` body called from a ``prange`` loop with tuple arguments."""
-    return nb.njit(cache=True)(f)
 
 # determinant below which B_i is treated as singular (isolated particle): L_i = I
 DET_TINY = 1e-12
@@ -53,7 +53,7 @@ def moments_body(DIM):
     W = kernels.wendland_c2_W
     F = kernels.wendland_c2_F
 
-    @body_jit
+    @cpu.body(f"DIM={DIM}")
     def body(i, P, O):
         g = P
         xi = load(g.x, i)
@@ -84,7 +84,7 @@ def gradient_body(DIM):
         v.matvec, v.inverse)
     F = kernels.wendland_c2_F
 
-    @body_jit
+    @cpu.body(f"DIM={DIM}")
     def body(i, P, O):
         g = P
         xi = load(g.x, i)
@@ -105,9 +105,9 @@ def gradient_body(DIM):
     return body
 
 
-MomentsIn = inputs("MomentsIn", "V")
+MomentsIn = inputs("MomentsIn", "V", __name__)
 MomentsOut = namedtuple("MomentsOut", "gamma B")
-GradientIn = inputs("GradientIn", "V f")
+GradientIn = inputs("GradientIn", "V f", __name__)
 GradientOut = namedtuple("GradientOut", "grad")
 
 

@@ -185,8 +185,8 @@ class Simulation:
         if d is None:
             return
         if d.exists() and (not d.is_dir() or any(d.iterdir())):
-            raise RunDirError(f"output directory {d} already exists and is not empty; choose "
-                              f"another --out, or continue it with --restart {d}")
+            raise RunDirError(f"output directory {d} already exists and is not an empty "
+                              f"directory; use another --out, or continue it with --restart {d}")
         try:
             (d / "particles").mkdir(parents=True, exist_ok=True)
             (d / "checkpoints").mkdir(exist_ok=True)
@@ -265,11 +265,14 @@ class Simulation:
         self.nlist.build(x_build)
         self.nlist.builds = builds
         csv = self.run_dir / "timeseries.csv"
-        if csv.exists():
-            _, rows = io.read_csv(csv)
-            self.series = [self._typed_row(r) for r in rows[:n_series]]
-        self.pvd = io.PVDIndex(self.run_dir / "particles.pvd")
-        self.pvd.truncate_after(self.t)
+        try:
+            if csv.exists():
+                _, rows = io.read_csv(csv)
+                self.series = [self._typed_row(r) for r in rows[:n_series]]
+            self.pvd = io.PVDIndex(self.run_dir / "particles.pvd")
+            self.pvd.truncate_after(self.t)
+        except (ValueError, IndexError) as e:
+            raise RunDirError(f"cannot restart: {e}") from None
 
     @staticmethod
     def _typed_row(r):
@@ -365,7 +368,7 @@ def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation
             break
         except io.CheckpointError as e:
             errors.append(str(e))
-            print(f"warning: {e}; trying an older checkpoint", file=sys.stderr)
+            print(f"lesph: warning: {e}; trying an older checkpoint", file=sys.stderr)
     else:
         raise RunDirError(f"cannot restart: no readable checkpoint in {d}: {errors[0]}")
     if params != resolve(raw):  # pragma: no cover - defensive

@@ -15,7 +15,8 @@ import numba as nb
 
 
 def _jit(f):
-    return nb.njit(inline="always", cache=True)(f)
+    # no cache=True: these closures are compiled into the (cached) launchers that use them
+    return nb.njit(inline="always")(f)
 
 
 @lru_cache(maxsize=None)

@@ -4,25 +4,74 @@ A body is an njit function ``body(i, P, O)`` that reads the namedtuple of inputs
 over particle i's neighbours and writes particle i's outputs in ``O`` once.  No atomics, one
 writer per output slot, a fixed neighbour order: the result is bitwise the same for any number
 of threads.
+
+Caching.  Bodies are made by factories (one per dimension and term mask), so the launcher that
+calls a body is a closure.  Numba's own cache keys a closure by pickling its cell contents,
+which include a random per-process dispatcher id, so it would recompile in every process.  The
+launcher therefore gets a cache keyed by the body's specialisation key plus a hash of the
+package's source files (so that editing any physics term invalidates it; Numba's own stamp only
+covers the launcher's file).
 """
 
 from __future__ import annotations
 
+import hashlib
 from functools import lru_cache
+from pathlib import Path
 
 import numba as nb
+from numba.core.caching import FunctionCache
+
+
+def _source_hash() -> str:
+    root = Path(__file__).resolve().parent.parent
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.py")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+SOURCE_HASH = _source_hash()
+
+
+class _KeyedCache(FunctionCache):
+    """Numba function cache whose index key is an explicit, process-independent string."""
+
+    def __init__(self, py_func, key: str):
+        super().__init__(py_func)
+        self._lesph_key = key
+
+    def _index_key(self, sig, codegen):
+        digest = hashlib.sha256(self._lesph_key.encode()).hexdigest()
+        return (sig, codegen.magic_tuple(), (digest, SOURCE_HASH))
+
+
+def body(spec: str = ""):
+    """Decorator for per-particle bodies; ``spec`` names the factory specialisation (e.g. DIM).
+
+    Bodies are not inlined: Numba 0.6x loses the writes of an ``inline="always"`` body called
+    from a ``prange`` loop with tuple arguments.
+    """
+    def deco(f):
+        d = nb.njit(f)
+        d.lesph_key = f"{f.__module__}.{f.__qualname__}|{spec}"
+        return d
+    return deco
 
 
 @lru_cache(maxsize=None)
 def launcher(body):
-    """Parallel loop ``for i in prange(n): body(i, P, O)`` (compiled once per body, cached)."""
+    """Parallel loop ``for i in prange(n): body(i, P, O)``, compiled once per body and cached
+    on disk."""
 
-    @nb.njit(parallel=True, cache=True)
     def run(n, P, O):
         for i in nb.prange(n):
             body(i, P, O)
 
-    return run
+    d = nb.njit(parallel=True)(run)
+    d._cache = _KeyedCache(run, body.lesph_key)
+    return d
 
 
 def launch(body, n, P, O):

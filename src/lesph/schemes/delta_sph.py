@@ -29,13 +29,13 @@ from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
 from ..vec import vector_ops
 from .base import Rates, Scheme
 
-Pass2In = operators.inputs("DeltaSPHPass2In", "u rho p V gL rho0 c0 nu K delta")
-Pass2Out = namedtuple("DeltaSPHPass2Out", "drho du")
+Pass2In = operators.inputs("Pass2In", "u rho p V gL rho0 c0 nu K delta", __name__)
+Pass2Out = namedtuple("Pass2Out", "drho du")
 EOSIn = namedtuple("EOSIn", "rho m rho0 c0")
 EOSOut = namedtuple("EOSOut", "p V")
 
 
-@operators.body_jit
+@cpu.body()
 def eos_body(i, P, O):
     """p_i from the linear EOS and V_i = m_i / rho_i."""
     O.p[i] = pressure_linear_i(P.rho[i], P.rho0, P.c0)
@@ -50,7 +50,7 @@ def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True
         v.load, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
     F = kernels.wendland_c2_F
 
-    @operators.body_jit
+    @cpu.body(f"DIM={DIM},terms={(CONTINUITY, DIFFUSION, PRESSURE, VISCOUS)}")
     def body(i, P, O):
         xi = load(P.x, i)
         ui = load(P.u, i)
