@@ -38,7 +38,10 @@ DET_TINY = 1e-12
 
 
 def geometry(x, nlist, h):
-    """Values of GEOMETRY_FIELDS for positions x on the table ``nlist`` with smoothing length h."""
+    """Values of GEOMETRY_FIELDS for positions x on the table ``nlist`` with smoothing length h.
+
+    Bodies turn the box arrays ``L`` and ``per`` into tuples before their pair loop (lesph.vec
+    explains why); Numba's parfor lowering does not accept tuples nested in the inputs."""
     R = kernels.SUPPORT_Q * h
     return (x, nlist.nbr, nlist.count, nlist.length, nlist.per, float(h),
             float(kernels.alpha_d(x.shape[0], h)), float(R * R))
@@ -48,27 +51,28 @@ def geometry(x, nlist, h):
 def moments_body(DIM):
     """Gamma_i = sum_j W_ij V_j (self term included) and B_i = sum_j x_ji (x) grad_i W_ij V_j."""
     v = vector_ops(DIM)
-    load, disp, dot, scale, mzero, outer_axpy, mstore = (
-        v.load, v.disp, v.dot, v.scale, v.mzero, v.outer_axpy, v.mstore)
+    load, tup, disp, dot, scale, mzero, outer_axpy, mstore = (
+        v.load, v.tup, v.disp, v.dot, v.scale, v.mzero, v.outer_axpy, v.mstore)
     W = kernels.wendland_c2_W
     F = kernels.wendland_c2_F
 
     @cpu.body(f"DIM={DIM}")
     def body(i, P, O):
-        g = P
-        xi = load(g.x, i)
-        gam = W(0.0, g.h, g.alpha) * P.V[i]
+        x, nbr, L, per, V = P.x, P.nbr, tup(P.L), tup(P.per), P.V
+        h, alpha, R2 = P.h, P.alpha, P.R2
+        xi = load(x, i)
+        gam = W(0.0, h, alpha) * V[i]
         B = mzero()
-        for k in range(g.nnbr[i]):
-            j = g.nbr[i, k]
-            x_ji = disp(xi, g.x, j, g.L, g.per)
+        for k in range(P.nnbr[i]):
+            j = nbr[i, k]
+            x_ji = disp(xi, load(x, j), L, per)
             r2 = dot(x_ji, x_ji)
-            if r2 >= g.R2:
+            if r2 >= R2:
                 continue
             r = np.sqrt(r2)
-            gam += W(r, g.h, g.alpha) * P.V[j]
-            gradW = scale(-F(r, g.h, g.alpha), x_ji)
-            B = outer_axpy(renormalisation_weight_ij(P.V[j]), x_ji, gradW, B)
+            gam += W(r, h, alpha) * V[j]
+            gradW = scale(-F(r, h, alpha), x_ji)
+            B = outer_axpy(renormalisation_weight_ij(V[j]), x_ji, gradW, B)
         O.gamma[i] = gam
         mstore(O.B, i, B)
 
@@ -79,27 +83,28 @@ def moments_body(DIM):
 def gradient_body(DIM):
     """Renormalised gradient <grad f>^L_i = L_i sum_j (f_j - f_i) grad_i W_ij V_j  [Headway eq. 20]."""
     v = vector_ops(DIM)
-    load, store, zero, disp, dot, scale, axpy, mzero, outer_axpy, matvec, inverse = (
-        v.load, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy, v.mzero, v.outer_axpy,
+    load, tup, store, zero, disp, dot, scale, axpy, mzero, outer_axpy, matvec, inverse = (
+        v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy, v.mzero, v.outer_axpy,
         v.matvec, v.inverse)
     F = kernels.wendland_c2_F
 
     @cpu.body(f"DIM={DIM}")
     def body(i, P, O):
-        g = P
-        xi = load(g.x, i)
-        fi = P.f[i]
+        x, nbr, L, per, V, f = P.x, P.nbr, tup(P.L), tup(P.per), P.V, P.f
+        h, alpha, R2 = P.h, P.alpha, P.R2
+        xi = load(x, i)
+        fi = f[i]
         B = mzero()
         grad = zero()
-        for k in range(g.nnbr[i]):
-            j = g.nbr[i, k]
-            x_ji = disp(xi, g.x, j, g.L, g.per)
+        for k in range(P.nnbr[i]):
+            j = nbr[i, k]
+            x_ji = disp(xi, load(x, j), L, per)
             r2 = dot(x_ji, x_ji)
-            if r2 >= g.R2:
+            if r2 >= R2:
                 continue
-            gradW = scale(-F(np.sqrt(r2), g.h, g.alpha), x_ji)
-            B = outer_axpy(renormalisation_weight_ij(P.V[j]), x_ji, gradW, B)
-            grad = axpy(gradient_weight_ij(fi, P.f[j], P.V[j]), gradW, grad)
+            gradW = scale(-F(np.sqrt(r2), h, alpha), x_ji)
+            B = outer_axpy(renormalisation_weight_ij(V[j]), x_ji, gradW, B)
+            grad = axpy(gradient_weight_ij(fi, f[j], V[j]), gradW, grad)
         store(O.grad, i, matvec(inverse(B, DET_TINY), grad))
 
     return body

@@ -4,6 +4,10 @@ Pair and particle bodies are written once, dimension-generic, in terms of these 
 factory :func:`vector_ops` returns njit functions for DIM = 2 or 3, so that a 2D run carries no
 dead z row (design notes §4).  Vectors are UniTuples of length DIM, matrices row-major UniTuples
 of length DIM*DIM.  Everything is ``inline="always"`` so a numba.cuda kernel can call it too.
+
+Performance rule: helpers called inside a pair loop take tuples and scalars, never arrays other
+than the one they load from.  Passing the box arrays into an inlined helper made every pair pay
+for reference counting, which cost 40 % on one thread and most of the 2-thread speed-up.
 """
 
 from __future__ import annotations
@@ -32,14 +36,19 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             a[1, i] = v[1]
 
         @_jit
+        def tup(a):
+            """(a[0], a[1]) of a 1-D array: box data as scalars for the pair loop."""
+            return (a[0], a[1])
+
+        @_jit
         def zero():
             return (0.0, 0.0)
 
         @_jit
-        def disp(xi, x, j, L, per):
-            """Minimum-image x_j - x_i (= x_ji)."""
-            d0 = x[0, j] - xi[0]
-            d1 = x[1, j] - xi[1]
+        def disp(xi, xj, L, per):
+            """Minimum-image x_j - x_i (= x_ji); L and per are tuples (box lengths, periodic)."""
+            d0 = xj[0] - xi[0]
+            d1 = xj[1] - xi[1]
             if per[0]:
                 if d0 > 0.5 * L[0]:
                     d0 -= L[0]
@@ -111,6 +120,10 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             a[2, i] = v[2]
 
         @_jit
+        def tup(a):
+            return (a[0], a[1], a[2])
+
+        @_jit
         def zero():
             return (0.0, 0.0, 0.0)
 
@@ -124,11 +137,11 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             return d
 
         @_jit
-        def disp(xi, x, j, L, per):
-            """Minimum-image x_j - x_i (= x_ji)."""
-            return (_mi(x[0, j] - xi[0], L[0], per[0]),
-                    _mi(x[1, j] - xi[1], L[1], per[1]),
-                    _mi(x[2, j] - xi[2], L[2], per[2]))
+        def disp(xi, xj, L, per):
+            """Minimum-image x_j - x_i (= x_ji); L and per are tuples (box lengths, periodic)."""
+            return (_mi(xj[0] - xi[0], L[0], per[0]),
+                    _mi(xj[1] - xi[1], L[1], per[1]),
+                    _mi(xj[2] - xi[2], L[2], per[2]))
 
         @_jit
         def dot(a, b):

@@ -46,38 +46,41 @@ def eos_body(i, P, O):
 def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True):
     """Gather body for d rho_i/dt and du_i/dt; the flags prune terms at compile time."""
     v = vector_ops(DIM)
-    load, store, zero, disp, dot, scale, axpy = (
-        v.load, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
+    load, tup, store, zero, disp, dot, scale, axpy = (
+        v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
     F = kernels.wendland_c2_F
 
     @cpu.body(f"DIM={DIM},terms={(CONTINUITY, DIFFUSION, PRESSURE, VISCOUS)}")
     def body(i, P, O):
-        xi = load(P.x, i)
-        ui = load(P.u, i)
-        gLi = load(P.gL, i)
-        rho_i = P.rho[i]
-        p_i = P.p[i]
+        x, nbr, u, rho, p, V, gL = P.x, P.nbr, P.u, P.rho, P.p, P.V, P.gL
+        L, per = tup(P.L), tup(P.per)
+        h, alpha, R2 = P.h, P.alpha, P.R2
+        xi = load(x, i)
+        ui = load(u, i)
+        gLi = load(gL, i)
+        rho_i = rho[i]
+        p_i = p[i]
         drho = 0.0
         acc = zero()
         for k in range(P.nnbr[i]):
-            j = P.nbr[i, k]
-            x_ji = disp(xi, P.x, j, P.L, P.per)
+            j = nbr[i, k]
+            x_ji = disp(xi, load(x, j), L, per)
             r2 = dot(x_ji, x_ji)
-            if r2 >= P.R2:
+            if r2 >= R2:
                 continue
-            Fij = F(np.sqrt(r2), P.h, P.alpha)
+            Fij = F(np.sqrt(r2), h, alpha)
             gradW = scale(-Fij, x_ji)          # grad_i W_ij = F x_ij, points towards j
-            V_j = P.V[j]
-            u_ji = axpy(-1.0, ui, load(P.u, j))
+            V_j = V[j]
+            u_ji = axpy(-1.0, ui, load(u, j))
             if CONTINUITY:
                 drho += velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j)
             if DIFFUSION:
-                psi = psi_dot_gradW_ij(rho_i, P.rho[j], dot(gLi, x_ji), dot(load(P.gL, j), x_ji),
+                psi = psi_dot_gradW_ij(rho_i, rho[j], dot(gLi, x_ji), dot(load(gL, j), x_ji),
                                        r2, -Fij * r2)
-                drho += delta_sph_diffusion_ij(P.delta, P.h, P.c0, psi, V_j)
+                drho += delta_sph_diffusion_ij(P.delta, h, P.c0, psi, V_j)
             c = 0.0
             if PRESSURE:
-                c += pressure_acceleration_ij(p_i, P.p[j], rho_i, V_j)
+                c += pressure_acceleration_ij(p_i, p[j], rho_i, V_j)
             if VISCOUS:
                 c += viscous_acceleration_ij(P.nu, pi_ij(dot(u_ji, x_ji), r2), P.rho0, rho_i,
                                              P.K, V_j)
