@@ -30,8 +30,9 @@ class Progress:
         now = time.perf_counter()
         rate = self.steps / max(now - self.wall0, 1e-9)
         if self.bar is not None:
+            self.bar.set_postfix_str(f"step {step}, {rate:.1f} steps/s, dt={dt:.3g} ({binding})",
+                                     refresh=False)
             self.bar.update(t - self._t)
-            self.bar.set_postfix_str(f"{rate:.1f} steps/s, dt={dt:.3g} ({binding})", refresh=False)
         elif self.enabled and now - self.last_log >= self.log_every:
             frac = (t - self.t0) / max(self.t_end - self.t0, 1e-300)
             eta = (now - self.wall0) * (1 - frac) / frac if frac > 0 else float("inf")
