@@ -3,7 +3,7 @@
 Each (size, threads) point runs in its own process so that its peak memory is its own.  The
 case is the seed's 8 x 8 Taylor-Green array at Re = 10^4 on a lattice of L/dx particles per
 side.  Reported per particle: microseconds of wall time per RHS and per step (medians over
-``repeats``), microseconds x threads ("core-microseconds"), the share of the step spent in the
+``repeats`` RK4 steps, timed inside the steps), microseconds x threads ("core-microseconds"), the share of the step spent in the
 neighbour search (cell sort + reordering + table build), and peak resident memory above the
 baseline of an interpreter with the kernels compiled.
 """
@@ -15,7 +15,6 @@ import os
 import resource
 import subprocess
 import sys
-import time
 
 import numpy as np
 
@@ -47,30 +46,24 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int) -> dict:
     base = _rss_bytes()
     sim = Simulation(_params(scheme, L_dx, threads))
     sim.initialise()
-    st = sim.state
-    n = st.n
+    n = sim.state.n
     sim.step()
 
-    def timed(f):
-        f()
-        ts = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            f()
-            ts.append(time.perf_counter() - t0)
-        return float(np.median(ts))
-
-    t_rhs = timed(lambda: sim.scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist))
-    t_build = timed(lambda: sim._rebuild(reorder=True))
-    b0, steps = sim.nlist.builds, 0
-    ts = []
-    for _ in range(max(repeats, 4)):
-        t0 = time.perf_counter()
+    # every figure is measured inside real RK4 steps (stage arrays, cache state and
+    # neighbour rebuilds as in production); step and neighbour times are means over the steps
+    # (a rebuild happens every few steps), the RHS time is the median per evaluation
+    steps = max(2 * repeats, 6)
+    per_step = []
+    for _ in range(steps):
+        t0 = dict(sim.timers)
+        e0, b0 = sim.rhs_evals, sim.nlist.builds
         sim.step()
-        ts.append(time.perf_counter() - t0)
-        steps += 1
-    t_step = float(np.median(ts))
-    builds_per_step = (sim.nlist.builds - b0) / steps
+        per_step.append({k: sim.timers[k] - t0[k] for k in t0} |
+                        {"rhs_evals": sim.rhs_evals - e0, "builds": sim.nlist.builds - b0})
+    t_step = float(np.mean([p["step"] for p in per_step]))
+    t_rhs = float(np.median([p["rhs"] / p["rhs_evals"] for p in per_step]))
+    t_nbr = float(np.mean([p["neighbours"] for p in per_step]))
+    builds_per_step = float(np.mean([p["builds"] for p in per_step]))
     peak = _peak_bytes() - base
     us = 1e6 / n
     return {
@@ -78,9 +71,9 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int) -> dict:
         "us_per_particle_rhs": t_rhs * us, "us_per_particle_step": t_step * us,
         "core_us_per_particle_rhs": t_rhs * us * sim.threads,
         "core_us_per_particle_step": t_step * us * sim.threads,
-        "us_per_particle_neighbour_build": t_build * us,
+        "us_per_particle_neighbours_per_step": t_nbr * us,
         "neighbour_builds_per_step": builds_per_step,
-        "neighbour_share_of_step": min(1.0, t_build * builds_per_step / t_step),
+        "neighbour_share_of_step": t_nbr / t_step,
         "mean_neighbours": float(sim.nlist.count.mean()),
         "peak_bytes_per_particle": peak / n,
         "loadavg_1min": os.getloadavg()[0],

@@ -8,7 +8,6 @@ update (``wrap``).
 
 from __future__ import annotations
 
-import numpy as np
 
 
 class RungeKutta:

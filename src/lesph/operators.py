@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections import namedtuple
 from functools import lru_cache
 
-import numba as nb
 import numpy as np
 
 from . import kernels

@@ -94,6 +94,8 @@ class Simulation:
         self.next_snapshot = 0.0
         self.next_checkpoint = 0.0
         self.pvd = None
+        # wall-time accounting (seconds) for lesph bench and the run summary
+        self.timers = {"rhs": 0.0, "neighbours": 0.0, "step": 0.0}
         self.rhs_evals = 0
 
     # ------------------------------------------------------------------ state and neighbours
@@ -105,6 +107,7 @@ class Simulation:
         self.next_checkpoint = self.op["checkpoint_every"] or np.inf
 
     def _rebuild(self, reorder: bool) -> None:
+        t0 = time.perf_counter()
         st = self.state
         order, cell_start, coords = self.nlist.sort(st.x)
         if reorder:
@@ -114,12 +117,21 @@ class Simulation:
                                     np.ascontiguousarray(coords[:, order])))
         else:
             self.nlist.build(st.x, (order, cell_start, coords))
+        self.timers["neighbours"] += time.perf_counter() - t0
 
-    def _stage_rhs(self, x, u, rho, stage):
+    def _rhs(self, x, u, rho):
+        t0 = time.perf_counter()
         if not self.nlist.valid(x):
             self.nlist.build(x)
+        t1 = time.perf_counter()
+        r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
         self.rhs_evals += 1
-        return self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
+        self.timers["neighbours"] += t1 - t0
+        self.timers["rhs"] += time.perf_counter() - t1
+        return r
+
+    def _stage_rhs(self, x, u, rho, stage):
+        return self._rhs(x, u, rho)
 
     def choose_dt(self, rates) -> tuple[float, str]:
         if self.tp["dt"] > 0:
@@ -130,11 +142,11 @@ class Simulation:
 
     def step(self) -> None:
         """One RK4 step (the first-stage rates also give the force limit of dt)."""
+        t0 = time.perf_counter()
         st = self.state
         if not self.nlist.valid(st.x):
             self._rebuild(reorder=True)
-        self.rhs_evals += 1
-        k1 = self.scheme.rhs(st.x, st.u, st.rho, st.m, self.nlist)
+        k1 = self._rhs(st.x, st.u, st.rho)
         dt, name = self.choose_dt(k1)
         t_end = self.tp["t_end"]
         if self.t + dt * (1 + 1e-9) >= t_end:
@@ -147,6 +159,7 @@ class Simulation:
         self.t = t_end if name.endswith(",t_end") else self.t + dt
         self.dt, self.dt_limit = dt, name
         self._check_health()
+        self.timers["step"] += time.perf_counter() - t0
 
     def _check_health(self) -> None:
         st = self.state
@@ -371,8 +384,6 @@ def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation
             print(f"lesph: warning: {e}; trying an older checkpoint", file=sys.stderr)
     else:
         raise RunDirError(f"cannot restart: no readable checkpoint in {d}: {errors[0]}")
-    if params != resolve(raw):  # pragma: no cover - defensive
-        raise RunDirError("parameters changed while restarting")
     io.atomic_write_text(d / "params.toml", dumps_toml(params))
     sim.run(progress=progress)
     return sim

@@ -67,3 +67,25 @@ def test_diffusion_vanishes_for_linear_density_interior():
     assert inner.sum() > 20
     ref = setup.c0 * 0.1 * setup.h * 0.01 / setup.dx       # size of one pair contribution
     assert np.abs(r.drhodt[inner]).max() < 1e-10 * ref
+
+
+def test_taylor_green_rates_match_analytic_on_perturbed_lattice():
+    """At t = 0 the viscous term approximates -2 nu k^2 u and the pressure term -grad p / rho.
+
+    On a perturbed lattice both agree with the exact Taylor-Green values within 2 % at
+    L/dx = 100.  (On the unperturbed lattice the viscous term is 3.9 % too strong at any
+    resolution: the square lattice's fourth kernel moment is anisotropic; see validation/.)"""
+    from lesph.runconfig import resolve
+    from lesph.simulation import Simulation
+    sim = Simulation(resolve({"taylor_green": {"L_dx": 100, "perturb": 0.3}}))
+    sim.initialise()
+    st = sim.state
+    k = 2 * np.pi
+    visc = sim.scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist, ("viscous",)).dudt
+    ex = -2 * sim.setup.nu * k * k * st.u
+    assert (visc * ex).sum() / (ex * ex).sum() == pytest.approx(1.0, abs=0.02)
+    pres = sim.scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist, ("pressure",)).dudt
+    gp = 0.5 * k * np.vstack([np.sin(2 * k * st.x[0]), np.sin(2 * k * st.x[1])]) / st.rho
+    # projection only: pointwise, the symmetric (p_i + p_j) form carries the zeroth-order
+    # error p_i sum_j grad W V_j of a disordered set, which is large but has no TG component
+    assert (pres * gp).sum() / (gp * gp).sum() == pytest.approx(1.0, abs=0.02)

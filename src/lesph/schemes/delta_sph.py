@@ -105,7 +105,6 @@ class DeltaSPH(Scheme):
 
     def _arrays(self, n):
         if self._work.get("n") != n:
-            d = self.setup.dim
             self._work = dict(n=n, p=np.empty(n), V=np.empty(n))
         return self._work
 
