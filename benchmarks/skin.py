@@ -2,7 +2,8 @@
 
     python benchmarks/skin.py [--L-dx 300] [--threads 1] [--steps 12] [--rounds 3]
 
-For each skin (units of dx) it times RK4 steps of the 8x8 Taylor-Green case (Re = 1e4) and
+For each skin (units of dx) it times RK4 steps of the 8x8 Taylor-Green case (Re = 1e4, lattice
+perturbed by +-0.3 dx: a perfect lattice makes the cutoff test unrealistically predictable) and
 reports the median wall time per particle per step, neighbour builds per step and the mean
 table length.  The skins are interleaved over several rounds so that a change of machine load
 affects all of them alike.  Writes benchmarks/out/skin.json.
@@ -23,14 +24,17 @@ def main():
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--steps", type=int, default=12)
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--skins", default="0,0.25,0.5,0.75,1.0")
+    ap.add_argument("--skins", default="0,0.5,1.0,1.5")
+    ap.add_argument("--perturb", type=float, default=0.3,
+                    help="lattice perturbation / dx (disorder like packed particles)")
     a = ap.parse_args()
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
     skins = [float(s) for s in a.skins.split(",")]
     sims = {}
     for s in skins:
-        p = resolve({"taylor_green": {"cells": 8, "Re": 1e4, "L_dx": a.L_dx},
+        p = resolve({"taylor_green": {"cells": 8, "Re": 1e4, "L_dx": a.L_dx,
+                                      "perturb": a.perturb},
                      "numerics": {"threads": a.threads, "neighbour_skin": s}})
         sim = Simulation(p)
         sim.initialise()
@@ -60,7 +64,8 @@ def main():
         print(f"{s:>8.2f} {med:>17.3f} {bps:>12.2f} {mean_nb:>11.1f}")
     d = Path(__file__).resolve().parent / "out"
     d.mkdir(exist_ok=True)
-    (d / "skin.json").write_text(json.dumps({"N": n, "threads": a.threads, "results": out,
+    (d / "skin.json").write_text(json.dumps({"N": n, "threads": a.threads, "perturb": a.perturb,
+                                             "results": out,
                                              "loadavg": os.getloadavg()[0]}, indent=2))
 
 

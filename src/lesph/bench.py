@@ -1,8 +1,8 @@
 """``lesph bench``: cost of the right-hand side (RHS) and of the RK4 step, per particle.
 
 Each (size, threads) point runs in its own process so that its peak memory is its own.  The
-case is the seed's 8 x 8 Taylor-Green array at Re = 10^4 on a lattice of L/dx particles per
-side.  Reported per particle: microseconds of wall time per RHS and per step (medians over
+case is the seed's 8 x 8 Taylor-Green array at Re = 10^4 with L/dx particles per side on a
+lattice perturbed by +-0.3 dx (see PERTURB).  Reported per particle: microseconds of wall time per RHS and per step (medians over
 ``repeats`` RK4 steps, timed inside the steps), microseconds x threads ("core-microseconds"), the share of the step spent in the
 neighbour search (cell sort + reordering + table build), and peak resident memory above the
 baseline of an interpreter with the kernels compiled.
@@ -28,10 +28,16 @@ def _peak_bytes() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
+# Lattice perturbation (units of dx) of the benchmark case.  On a perfect lattice the cutoff
+# test of the pair loops is almost perfectly predicted and the RHS is ~30 % cheaper than on the
+# disordered particles of production runs (packed starts, any flow after a short time).
+PERTURB = 0.3
+
+
 def _params(scheme: str, L_dx: int, threads: int):
     from .runconfig import resolve
     return resolve({"case": "taylor_green", "scheme": scheme,
-                    "taylor_green": {"cells": 8, "Re": 1e4, "L_dx": L_dx},
+                    "taylor_green": {"cells": 8, "Re": 1e4, "L_dx": L_dx, "perturb": PERTURB},
                     "numerics": {"threads": threads}})
 
 
@@ -52,7 +58,7 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int) -> dict:
     # every figure is measured inside real RK4 steps (stage arrays, cache state and
     # neighbour rebuilds as in production); step and neighbour times are means over the steps
     # (a rebuild happens every few steps), the RHS time is the median per evaluation
-    steps = max(2 * repeats, 6)
+    steps = max(2 * repeats, 6, int(1e6 // n))   # >= ~1e6 particle-steps per figure
     per_step = []
     for _ in range(steps):
         t0 = dict(sim.timers)
@@ -85,7 +91,8 @@ def run_bench(scheme: str, sizes, threads, repeats: int, json_path: str) -> list
     results = []
     hdr = (f"{'N':>8} {'thr':>3} {'us/p RHS':>9} {'us/p step':>9} {'core-us/p RHS':>13} "
            f"{'nbr share':>9} {'builds/step':>11} {'B/particle':>10}")
-    print(f"lesph bench: scheme {scheme}, 8x8 Taylor-Green, Re 1e4, medians of {repeats}; "
+    print(f"lesph bench: scheme {scheme}, 8x8 Taylor-Green, Re 1e4, lattice perturbed by "
+          f"+-{PERTURB} dx; "
           f"load average {os.getloadavg()[0]:.2f}")
     print(hdr)
     for L_dx in sizes:

@@ -94,7 +94,7 @@ OUTPUT = {
 
 NUMERICS = {
     "threads": Param(int, 0, "worker threads (0 = all cores)", lo=0),
-    "neighbour_skin": Param(float, 0.5, "Verlet skin in units of dx (0 = rebuild the list at "
+    "neighbour_skin": Param(float, 1.0, "Verlet skin in units of dx (0 = rebuild the list at "
                             "every right-hand side)", lo=0.0, hi=4.0),
     "rho_band": Param(float, 0.2, "blow-up if |rho/rho0 - 1| exceeds this", lo=0.0,
                       lo_open=True, hi=1.0),

@@ -8,6 +8,9 @@ update (``wrap``).
 
 from __future__ import annotations
 
+import numba as nb
+import numpy as np
+
 
 
 class RungeKutta:
@@ -20,36 +23,60 @@ class RungeKutta:
     def stages(self) -> int:
         return len(self.b)
 
-    def step(self, x, u, rho, dt, rhs, wrap, first_rates=None):
-        """Advance (x, u, rho) by dt; returns the new arrays (inputs are not modified).
+    def _buffers(self, x, rho):
+        key = (x.shape, rho.shape)
+        if getattr(self, "_key", None) != key:
+            S = self.stages
+            self._key = key
+            self._k = [(np.empty(x.shape), np.empty(x.shape), np.empty(rho.shape))
+                       for _ in range(S)]
+            self._stage = (np.empty(x.shape), np.empty(x.shape), np.empty(rho.shape))
+        return self._k, self._stage
 
-        ``rhs(x, u, rho, stage)`` returns a :class:`lesph.schemes.base.Rates`.  ``first_rates``
-        lets the caller reuse a first-stage evaluation it already has (FSAL-like reuse for dt).
+    def step(self, x, u, rho, dt, rhs, wrap, first_rates=None):
+        """Advance (x, u, rho) by dt; returns new arrays (the inputs are not modified).
+
+        ``rhs(x, u, rho, stage)`` returns a :class:`lesph.schemes.base.Rates`; its arrays are
+        copied at once, so a scheme may hand back its own work arrays.  ``first_rates`` reuses
+        a first-stage evaluation the caller already has (it needs it for the time step).
+        Stage states and stage rates live in buffers kept between steps (no allocation per
+        stage).
         """
-        ks = []
+        ks, (xs, us, rs) = self._buffers(x, rho)
         for s in range(self.stages):
             if s == 0:
-                xs, us, rs = x, u, rho
-                k = first_rates if first_rates is not None else rhs(xs, us, rs, 0)
+                k = first_rates if first_rates is not None else rhs(x, u, rho, 0)
             else:
-                xs, us, rs = x.copy(), u.copy(), rho.copy()
-                for q, a in enumerate(self.A[s]):
-                    if a != 0.0:
-                        kq = ks[q]
-                        xs += (dt * a) * kq.dxdt
-                        us += (dt * a) * kq.dudt
-                        rs += (dt * a) * kq.drhodt
+                coefs = tuple(dt * a for a in self.A[s])
+                _combine(xs, x, coefs, [kq[0] for kq in ks[:s]])
+                _combine(us, u, coefs, [kq[1] for kq in ks[:s]])
+                _combine(rs, rho, coefs, [kq[2] for kq in ks[:s]])
                 wrap(xs)
                 k = rhs(xs, us, rs, s)
-            # copy: a scheme may hand back views of its own work arrays (e.g. u as dx/dt)
-            ks.append(type(k)(k.dxdt.copy(), k.dudt.copy(), k.drhodt.copy()))
-        xn, un, rn = x.copy(), u.copy(), rho.copy()
-        for bs, k in zip(self.b, ks):
-            xn += (dt * bs) * k.dxdt
-            un += (dt * bs) * k.dudt
-            rn += (dt * bs) * k.drhodt
+            np.copyto(ks[s][0], k.dxdt)
+            np.copyto(ks[s][1], k.dudt)
+            np.copyto(ks[s][2], k.drhodt)
+        coefs = tuple(dt * b for b in self.b)
+        xn, un, rn = np.empty_like(x), np.empty_like(u), np.empty_like(rho)
+        _combine(xn, x, coefs, [k[0] for k in ks])
+        _combine(un, u, coefs, [k[1] for k in ks])
+        _combine(rn, rho, coefs, [k[2] for k in ks])
         wrap(xn)
         return xn, un, rn
+
+
+def _combine(out, y0, coefs, ks):
+    """out = y0 + sum_q coefs[q] ks[q], in the order q = 0, 1, ... (skipping zero coefficients)."""
+    np.copyto(out, y0)
+    for c, k in zip(coefs, ks):
+        if c != 0.0:
+            _axpy(out.reshape(-1), c, k.reshape(-1))
+
+
+@nb.njit(cache=True)
+def _axpy(y, a, x):
+    for i in range(y.size):
+        y[i] += a * x[i]
 
 
 class RK4(RungeKutta):

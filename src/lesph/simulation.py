@@ -119,9 +119,9 @@ class Simulation:
             self.nlist.build(st.x, (order, cell_start, coords))
         self.timers["neighbours"] += time.perf_counter() - t0
 
-    def _rhs(self, x, u, rho):
+    def _rhs(self, x, u, rho, table_fresh=False):
         t0 = time.perf_counter()
-        if not self.nlist.valid(x):
+        if not table_fresh and not self.nlist.valid(x):
             self.nlist.build(x)
         t1 = time.perf_counter()
         r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
@@ -144,9 +144,10 @@ class Simulation:
         """One RK4 step (the first-stage rates also give the force limit of dt)."""
         t0 = time.perf_counter()
         st = self.state
-        if not self.nlist.valid(st.x):
+        fresh = not self.nlist.valid(st.x)
+        if fresh:
             self._rebuild(reorder=True)
-        k1 = self._rhs(st.x, st.u, st.rho)
+        k1 = self._rhs(st.x, st.u, st.rho, table_fresh=fresh)
         dt, name = self.choose_dt(k1)
         t_end = self.tp["t_end"]
         if self.t + dt * (1 + 1e-9) >= t_end:
@@ -338,7 +339,6 @@ class Simulation:
         if self.pvd is not None and (not self.pvd.entries or self.pvd.entries[-1][0] < self.t):
             self.write_snapshot()
         self.write_checkpoint()
-        self.write_series()
 
 
 def start(params: dict, run_dir, progress=True) -> Simulation:

@@ -34,6 +34,11 @@ def _source_hash() -> str:
 
 SOURCE_HASH = _source_hash()
 
+# LLVM fast-math flags for the bodies: signed zeros ignored, fused
+# multiply-add, reciprocal approximations.  'reassoc' is deliberately absent, so every sum keeps
+# its order and results stay bitwise independent of the thread count.
+FASTMATH = {"nsz", "contract", "arcp", "afn"}
+
 
 class _KeyedCache(FunctionCache):
     """Numba function cache whose index key is an explicit, process-independent string."""
@@ -54,7 +59,7 @@ def body(spec: str = ""):
     from a ``prange`` loop with tuple arguments.
     """
     def deco(f):
-        d = nb.njit(f)
+        d = nb.njit(fastmath=FASTMATH)(f)
         d.lesph_key = f"{f.__module__}.{f.__qualname__}|{spec}"
         return d
     return deco
