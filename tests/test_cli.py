@@ -329,6 +329,7 @@ def test_restart_skips_a_corrupt_newest_checkpoint(run_copy):
     ("taylor_green.Re=5", "taylor_green.Re"),
     ("time.dt=0.001", "time.dt"),
     ("scheme=foo", "scheme"),
+    ("numerics.neighbour_skin=0.5", "numerics.neighbour_skin"),
 ])
 def test_restart_rejects_non_overridable_key(run_copy, override, key):
     before = tree(run_copy.parent)

@@ -110,18 +110,21 @@ def cmd_run(args) -> int:
 
 def cmd_cases(args) -> int:
     from .cases import CASES
-    from .config import SECTIONS
+    from .config import SECTIONS, format_value
     from .schemes import SCHEMES
 
     def show(title, spec):
         print(f"[{title}]")
         for k, p in spec.items():
-            print(f"  {k} = {p.default!r:<10}  {p.doc}")
+            print(f"  {k + ' = ' + format_value(p.default):<30} # {p.doc}")
     for name, c in CASES.items():
-        print(f"case {name}: {c.DOC}")
+        print(f"# case {name}: {c.DOC}")
+        for sec, vals in getattr(c, "DEFAULTS", {}).items():
+            for k, v in vals.items():
+                print(f"#   sets {sec}.{k} = {format_value(v)} unless given")
         show(name, c.PARAMS)
     for name, s in SCHEMES.items():
-        print(f"scheme {name}")
+        print(f"# scheme {name}")
         show(name, s.PARAMS)
     for name, spec in SECTIONS.items():
         show(name, spec)

@@ -164,7 +164,7 @@ def load_toml(path) -> dict:
         raise ConfigError(f"case file {path} is not valid TOML: {e}") from None
 
 
-def _fmt(v: Any) -> str:
+def format_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
@@ -176,16 +176,16 @@ def _fmt(v: Any) -> str:
     if isinstance(v, str):
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+        return "[" + ", ".join(format_value(x) for x in v) + "]"
     raise TypeError(f"cannot write {v!r} to TOML")
 
 
 def dumps_toml(cfg: dict) -> str:
     """TOML text for a dict of scalars and one level of sections (enough for run parameters)."""
-    lines = [f"{k} = {_fmt(v)}" for k, v in cfg.items() if not isinstance(v, dict)]
+    lines = [f"{k} = {format_value(v)}" for k, v in cfg.items() if not isinstance(v, dict)]
     for k, v in cfg.items():
         if isinstance(v, dict):
             lines.append("")
             lines.append(f"[{k}]")
-            lines += [f"{kk} = {_fmt(vv)}" for kk, vv in v.items()]
+            lines += [f"{kk} = {format_value(vv)}" for kk, vv in v.items()]
     return "\n".join(lines) + "\n"

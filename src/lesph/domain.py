@@ -1,7 +1,7 @@
 """Rectangular box with any subset of axes periodic; minimum-image displacement.
 
 Periodicity lives in the displacement function (as in JAX-MD): pair terms never see ghosts,
-they see ``x_ij = minimum_image(x_i - x_j)``.  Positions on a periodic axis are kept in
+they see the minimum-image displacement (``lesph.vec`` ``disp``, and the neighbour build).  Positions on a periodic axis are kept in
 [lo, lo + L) by :meth:`Box.wrap`, which maps a particle exactly on the upper face to the lower
 face exactly once.
 """
@@ -82,14 +82,3 @@ def wrap_positions(x, lo, length, per):
                 if s < 0.0:
                     s = 0.0
             x[a, i] = l0 + s
-
-
-@nb.njit(inline="always", cache=True)
-def minimum_image(d, L, periodic):
-    """Minimum-image component of a displacement d on an axis of length L."""
-    if periodic:
-        if d > 0.5 * L:
-            return d - L
-        if d < -0.5 * L:
-            return d + L
-    return d

@@ -350,7 +350,9 @@ def start(params: dict, run_dir, progress=True) -> Simulation:
     return sim
 
 
-RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.")
+# keys a restart may change: they do not alter the solution up to the restart point (thread count
+# included: results are bitwise independent of it)
+RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads")
 
 
 def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation:
@@ -367,7 +369,7 @@ def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation
     for k, v in (overrides or {}).items():
         if not any(k == o or (o.endswith(".") and k.startswith(o)) for o in RESTART_OVERRIDABLE):
             raise ConfigError(f"{k}: cannot be changed on restart (only time.t_end, "
-                              f"time.max_steps and output.* can)")
+                              f"time.max_steps, output.* and numerics.threads can)")
         set_dotted(raw, k, v)
     params = resolve(raw)
     sim = Simulation(params, d)
