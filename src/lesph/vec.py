@@ -89,6 +89,12 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             return (M[0] * v[0] + M[1] * v[1], M[2] * v[0] + M[3] * v[1])
 
         @_jit
+        def mmul_t(A, B):
+            """A B^T (row-major 2x2)."""
+            return (A[0] * B[0] + A[1] * B[1], A[0] * B[2] + A[1] * B[3],
+                    A[2] * B[0] + A[3] * B[1], A[2] * B[2] + A[3] * B[3])
+
+        @_jit
         def mload(a, i):
             return (a[0, i], a[1, i], a[2, i], a[3, i])
 
@@ -170,6 +176,19 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             return (M[0] * v[0] + M[1] * v[1] + M[2] * v[2],
                     M[3] * v[0] + M[4] * v[1] + M[5] * v[2],
                     M[6] * v[0] + M[7] * v[1] + M[8] * v[2])
+
+        @_jit
+        def mmul_t(A, B):
+            """A B^T (row-major 3x3)."""
+            return (A[0] * B[0] + A[1] * B[1] + A[2] * B[2],
+                    A[0] * B[3] + A[1] * B[4] + A[2] * B[5],
+                    A[0] * B[6] + A[1] * B[7] + A[2] * B[8],
+                    A[3] * B[0] + A[4] * B[1] + A[5] * B[2],
+                    A[3] * B[3] + A[4] * B[4] + A[5] * B[5],
+                    A[3] * B[6] + A[4] * B[7] + A[5] * B[8],
+                    A[6] * B[0] + A[7] * B[1] + A[8] * B[2],
+                    A[6] * B[3] + A[7] * B[4] + A[8] * B[5],
+                    A[6] * B[6] + A[7] * B[7] + A[8] * B[8])
 
         @_jit
         def mload(a, i):

@@ -24,3 +24,11 @@ def delta_sph_diffusion_ij(delta, h, c0, psi_dot_gradW, V_j):
     Antisymmetric in (i, j) once multiplied by V_i, so sum_i V_i D_i = 0.  Units: kg m^-3 s^-1.
     """
     return 2.0 * delta * h * c0 * psi_dot_gradW * V_j
+
+
+@physics
+def les_density_diffusion_ij(delta_ij, psi_dot_gradW, V_j):
+    """delta_ij psi_ij . grad_i W_ij V_j with delta_ij the harmonic mean of nu^delta
+    [Headway eqs. 18, 21].  No external delta and no factor 2 (seed eq. 19).
+    Antisymmetric once multiplied by V_i.  Units: kg m^-3 s^-1."""
+    return delta_ij * psi_dot_gradW * V_j

@@ -31,3 +31,24 @@ def viscous_acceleration_ij(alpha_ij, pi, rho0, rho_i, K, V_j):
     symmetric in (i, j) (pi_ij is), so the pair forces cancel and momentum is conserved.
     """
     return (rho0 / rho_i) * K * alpha_ij * pi * V_j
+
+
+@physics
+def shifting_momentum_ij(rho0, rho_i, du_i_dot_gradW, du_j_dot_gradW, V_j):
+    """Coefficients (c_j, c_i) of the pair term of div(u (x) du)   [Headway eq. 18]
+
+        (rho0/rho_i) [u_j (du_j . grad_i W_ij) + u_i (du_i . grad_i W_ij)] V_j
+            = c_j u_j + c_i u_i.
+
+    m_i times the pair term is antisymmetric in (i, j): momentum is conserved.  Units: 1/s.
+    """
+    f = rho0 / rho_i * V_j
+    return f * du_j_dot_gradW, f * du_i_dot_gradW
+
+
+@physics
+def shifting_divergence_correction_ij(rho0, rho_i, du_ji_dot_gradW, V_j):
+    """Coefficient c of u_i in the optional term T_i = -(rho0/rho_i) u_i sum_j
+    (du_j - du_i) . grad_i W_ij V_j, i.e. -u div(du) of the continuous eq. (9)   [spec §2.4a].
+    Not a pair-antisymmetric term: it does not conserve momentum exactly.  Units: 1/s."""
+    return -rho0 / rho_i * du_ji_dot_gradW * V_j
