@@ -160,9 +160,18 @@ BAD_INPUTS = [
     ("resolution-zero", None, ["--set", "taylor_green.L_dx=0"],
      ["taylor_green.L_dx", "must be >=", "got 0"], {}),
     ("resolution-too-small", None, ["--set", "taylor_green.L_dx=8"],
-     ["taylor_green.L_dx", "must be >=", "kernel radii", "got 8"], {}),
-    ("resolution-13", None, ["--set", "taylor_green.L_dx=13"],
-     ["taylor_green.L_dx", "got 13"], {}),
+     ["taylor_green.L_dx", "must be >=", "three cells", "got 8"], {}),
+    ("resolution-15-default-skin", None, ["--set", "taylor_green.L_dx=15"],
+     ["taylor_green.L_dx", "must be >= 16", "numerics.neighbour_skin = 1", "got 15"], {}),
+    ("resolution-too-small-for-skin", None, ["--set", "taylor_green.L_dx=20",
+                                             "--set", "numerics.neighbour_skin=4"],
+     ["taylor_green.L_dx", "must be >= 25", "got 20"], {}),
+    ("resolution-too-large", None, ["--set", "taylor_green.L_dx=100000000"],
+     ["taylor_green.L_dx", "must be <="], {}),
+    ("huge-integer-for-float", None, ["--set", "taylor_green.Re=1" + "0" * 400],
+     ["taylor_green.Re", "out of the floating-point range"], {}),
+    ("box-too-small", None, ["--set", "taylor_green.L=1e-160"],
+     ["taylor_green.L", "must be >="], {}),
     ("Re-zero", None, ["--set", "taylor_green.Re=0"], ["taylor_green.Re", "must be > 0"], {}),
     ("Re-negative", None, ["--set", "taylor_green.Re=-5"],
      ["taylor_green.Re", "must be > 0"], {}),
@@ -322,6 +331,10 @@ def test_restart_skips_a_corrupt_newest_checkpoint(run_copy):
     assert [int(row[header.index("step")]) for row in rows] == [0, 1, 2]
     assert float(rows[-1][header.index("t")]) == 0.01
     lio.read_checkpoint(cks[-1])  # rewritten whole
+    # the unreadable file was kept aside, byte for byte, not deleted
+    aside = cks[-1].with_name(cks[-1].name + ".corrupt")
+    assert aside.read_bytes() == b"garbage" * 100
+    aside.unlink()
     check_whole(run_copy)
 
 

@@ -69,3 +69,58 @@ def test_thread_count_bitwise():
         out.append(state_of(sim))
     for k in out[0]:
         assert np.array_equal(out[0][k], out[1][k]), k
+
+
+def test_snapshots_land_on_their_times(tmp_path):
+    sim = start(tg_params(time__t_end=0.05, output__snapshot_every=0.01), tmp_path / "r",
+                progress=False)
+    times = [t for t, _ in sim.pvd.entries]
+    assert times == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.05], abs=1e-15)
+    assert sim.t == 0.05
+
+
+def test_restart_schedule_follows_new_intervals(tmp_path):
+    from lesph.config import ConfigError
+    d = tmp_path / "r"
+    start(tg_params(time__max_steps=3, output__snapshot_every=0.0), d, progress=False)
+    # from "first and last only" to every 0.01: the schedule is derived from t, not stored
+    sim = restart(d, {"time.t_end": 0.05, "time.max_steps": 0, "output.snapshot_every": 0.01},
+                  progress=False)
+    t_restart = sim.series[3][0]
+    times = [t for t, _ in sim.pvd.entries]
+    assert t_restart > 0.02            # the first run ended (last snapshot) after t = 0.02
+    assert [round(t, 12) for t in times if t > t_restart] == [0.03, 0.04, 0.05]
+    # and back to 0: must terminate with a last snapshot only
+    sim = restart(d, {"time.t_end": 0.07, "output.snapshot_every": 0.0}, progress=False)
+    assert sim.t == 0.07 and sim.pvd.entries[-1][0] == 0.07
+    with pytest.raises(ConfigError, match="time.t_end = 0.001 is not after"):
+        restart(d, {"time.t_end": 0.001}, progress=False)
+
+
+def test_restart_refuses_hand_edited_physics(tmp_path):
+    from lesph.simulation import RunDirError
+    d = tmp_path / "r"
+    start(tg_params(time__max_steps=2), d, progress=False)
+    text = (d / "params.toml").read_text().replace("Re = 100.0", "Re = 5.0")
+    (d / "params.toml").write_text(text)
+    with pytest.raises(RunDirError, match="taylor_green.Re in params.toml differs"):
+        restart(d, {"time.max_steps": 4}, progress=False)
+
+
+def test_time_series_types_survive_restart(tmp_path):
+    d = tmp_path / "r"
+    start(tg_params(time__max_steps=2), d, progress=False)
+    before = (d / "timeseries.csv").read_text()
+    restart(d, {"time.max_steps": 2}, progress=False)      # nothing to do: same file
+    assert (d / "timeseries.csv").read_text() == before
+
+
+def test_coincident_particles_give_finite_rates():
+    sim = Simulation(tg_params())
+    sim.initialise()
+    st = sim.state
+    st.x[:, 1] = st.x[:, 0]
+    st.u[:, 1] = -st.u[:, 0]
+    sim.nlist.build(st.x)
+    r = sim.scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist)
+    assert np.isfinite(r.dudt).all() and np.isfinite(r.drhodt).all()

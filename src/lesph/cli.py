@@ -82,6 +82,7 @@ def cmd_run(args) -> int:
     from .simulation import BlowUp, RunDirError, restart, start
     progress = not args.quiet
     try:
+        out = None
         if args.restart:
             if args.case or args.out:
                 return _fail("--restart takes no CASE or --out: the run directory has both")
@@ -100,9 +101,16 @@ def cmd_run(args) -> int:
     except (ConfigError, RunDirError, CheckpointError) as e:
         return _fail(str(e))
     except BlowUp as e:
-        return _fail(f"{e}; the last good checkpoint is kept", EXIT_BLOWUP)
+        run_dir = Path(args.restart or out)
+        kept = sorted((run_dir / "checkpoints").glob("ckpt_*.h5"))
+        tail = (f"the last good checkpoint {kept[-1]} is kept" if kept else
+                "no checkpoint had been written yet")
+        return _fail(f"{e}; {tail}", EXIT_BLOWUP)
     s = sim.summary()
-    print(f"lesph: done: t = {sim.t:.6g}, {sim.step_count} steps, E_K = {s['E_K']:.6g}, "
+    state = "done" if sim.t >= sim.tp["t_end"] else (
+        f"stopped at time.max_steps = {sim.tp['max_steps']} before t_end = {sim.tp['t_end']:g} "
+        f"(continue with --restart {sim.run_dir} --set time.max_steps=...)")
+    print(f"lesph: {state}: t = {sim.t:.6g}, {sim.step_count} steps, E_K = {s['E_K']:.6g}, "
           f"max|u| = {s['u_max']:.6g}; open {sim.run_dir / 'particles.pvd'} in ParaView",
           file=sys.stderr)
     return 0

@@ -42,7 +42,10 @@ class Param:
         if t is float:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ConfigError(f"{key}: expected a number, got {value!r}")
-            value = float(value)
+            try:
+                value = float(value)
+            except OverflowError:
+                raise ConfigError(f"{key}: {value!r} is out of the floating-point range") from None
             if not math.isfinite(value):
                 raise ConfigError(f"{key}: must be finite, got {value!r}")
         elif t is int:

@@ -43,5 +43,5 @@ def resolve(raw: dict) -> dict:
            scheme_name: check_section(scheme_name, scheme.PARAMS, raw.get(scheme_name))}
     for s, spec in SECTIONS.items():
         out[s] = check_section(s, spec, raw.get(s))
-    case.check(out[case_name])
+    case.check(out[case_name], out)
     return out

@@ -45,6 +45,21 @@ class RunDirError(RuntimeError):
 
 
 SERIES_BASE = ["t", "step", "dt", "dt_limit", "E_K", "E_C"]
+SERIES_INT = ("step", "neighbour_builds")
+
+# a time step below this fraction of t_end means the run has stalled
+DT_COLLAPSE = 1e-12
+
+
+def next_time(t: float, every: float) -> float:
+    """First multiple of ``every`` after t (inf when every <= 0); tolerant of round-off."""
+    if every <= 0:
+        return np.inf
+    return (np.floor(t / every + 1e-9) + 1.0) * every
+
+
+def step_of(path: Path) -> int:
+    return int(path.stem.split("_")[1])
 
 
 def versions() -> dict:
@@ -93,6 +108,7 @@ class Simulation:
         self.snapshot_index = 0
         self.next_snapshot = 0.0
         self.next_checkpoint = 0.0
+        self.wall_offset = 0.0       # wall seconds of the run before the last restart
         self.pvd = None
         # wall-time accounting (seconds) for lesph bench and the run summary
         self.timers = {"rhs": 0.0, "neighbours": 0.0, "step": 0.0}
@@ -103,8 +119,12 @@ class Simulation:
         """Initial particles from the case; first neighbour build (with reordering)."""
         self.state = self.case.particles(self.case_params, self.setup)
         self._rebuild(reorder=True)
-        self.next_snapshot = 0.0
-        self.next_checkpoint = self.op["checkpoint_every"] or np.inf
+        self._schedule()
+
+    def _schedule(self) -> None:
+        """Next snapshot and checkpoint times after the current time (derived, not stored)."""
+        self.next_snapshot = next_time(self.t, self.op["snapshot_every"])
+        self.next_checkpoint = next_time(self.t, self.op["checkpoint_every"])
 
     def _rebuild(self, reorder: bool) -> None:
         t0 = time.perf_counter()
@@ -150,14 +170,19 @@ class Simulation:
         k1 = self._rhs(st.x, st.u, st.rho, table_fresh=fresh)
         dt, name = self.choose_dt(k1)
         t_end = self.tp["t_end"]
-        if self.t + dt * (1 + 1e-9) >= t_end:
-            dt = t_end - self.t
-            name += ",t_end"
+        if not dt > DT_COLLAPSE * t_end:
+            raise BlowUp(f"time step collapsed at t = {self.t:.6g}, step {self.step_count}: "
+                         f"dt = {dt:.3g} ({name} limit)")
+        # land exactly on the next snapshot time and on t_end
+        target, label = min((t_end, "t_end"), (self.next_snapshot, "snapshot"))
+        land = self.t + dt * (1 + 1e-9) >= target
+        if land:
+            dt = target - self.t
+            name += "," + label
         st.x, st.u, st.rho = self.integrator.step(st.x, st.u, st.rho, dt, self._stage_rhs,
                                                   self.setup.box.wrap, first_rates=k1)
         self.step_count += 1
-        # the last step lands exactly on t_end
-        self.t = t_end if name.endswith(",t_end") else self.t + dt
+        self.t = target if land else self.t + dt
         self.dt, self.dt_limit = dt, name
         self._check_health()
         self.timers["step"] += time.perf_counter() - t0
@@ -190,7 +215,7 @@ class Simulation:
         row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"]]
         row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
         row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"], self.nlist.builds,
-                time.perf_counter() - self._wall0]
+                self.wall()]
         self.series.append(row)
 
     # ------------------------------------------------------------------ run directory
@@ -234,8 +259,13 @@ class Simulation:
         if self.run_dir is not None:
             io.write_csv(self.run_dir / "timeseries.csv", self.series_columns(), self.series)
 
+    def wall(self) -> float:
+        """Wall seconds spent on this run, restarts included."""
+        return self.wall_offset + time.perf_counter() - self._wall0
+
     def checkpoint_paths(self) -> list[Path]:
-        return sorted((self.run_dir / "checkpoints").glob("ckpt_*.h5"))
+        """Checkpoint files, oldest step first."""
+        return sorted((self.run_dir / "checkpoints").glob("ckpt_*.h5"), key=step_of)
 
     def write_checkpoint(self) -> Path | None:
         if self.run_dir is None:
@@ -246,12 +276,13 @@ class Simulation:
         arrays = {"x": st.x, "u": st.u, "rho": st.rho, "m": st.m, "id": st.id,
                   "x_build": self.nlist.x_build}
         attrs = {"t": self.t, "step": self.step_count, "dt": self.dt, "dt_limit": self.dt_limit,
-                 "snapshot_index": self.snapshot_index, "next_snapshot": self.next_snapshot,
-                 "next_checkpoint": self.next_checkpoint, "neighbour_builds": self.nlist.builds,
-                 "n_series": len(self.series), "params": self.params, "lesph": __version__}
+                 "snapshot_index": self.snapshot_index, "neighbour_builds": self.nlist.builds,
+                 "n_series": len(self.series), "wall_s": self.wall(), "params": self.params,
+                 "lesph": __version__}
         io.write_checkpoint(path, arrays, attrs)
         for old in self.checkpoint_paths()[: -self.op["checkpoint_keep"]]:
-            old.unlink(missing_ok=True)
+            if old != path:
+                old.unlink(missing_ok=True)
         return path
 
     def load_checkpoint(self, path: Path) -> None:
@@ -265,15 +296,21 @@ class Simulation:
             self.dt = float(attrs["dt"])
             self.dt_limit = str(attrs["dt_limit"])
             self.snapshot_index = int(attrs["snapshot_index"])
-            self.next_snapshot = float(attrs["next_snapshot"])
-            self.next_checkpoint = float(attrs["next_checkpoint"])
+            self.wall_offset = float(attrs["wall_s"])
             builds = int(attrs["neighbour_builds"])
             n_series = int(attrs["n_series"])
+            saved_params = attrs["params"]
         except (KeyError, ValueError, TypeError) as e:
             raise io.CheckpointError(f"checkpoint {path} is incomplete: {e}") from None
+        changed = changed_keys(saved_params, self.params)
+        if changed:
+            raise RunDirError(f"cannot restart: {changed[0]} in params.toml differs from the "
+                              f"checkpoint {path.name} (only time.t_end, time.max_steps, "
+                              f"output.* and numerics.threads may change)")
         if self.state.dim != self.setup.dim:
             raise io.CheckpointError(f"checkpoint {path} is {self.state.dim}D, run is "
                                      f"{self.setup.dim}D")
+        self._schedule()
         # rebuild the neighbour table exactly as it was (same positions, same cell order), so
         # that a restarted run is bitwise identical to an uninterrupted one
         self.nlist.build(x_build)
@@ -288,11 +325,9 @@ class Simulation:
         except (ValueError, IndexError) as e:
             raise RunDirError(f"cannot restart: {e}") from None
 
-    @staticmethod
-    def _typed_row(r):
-        r = list(r)
-        r[1] = int(r[1])
-        return r
+    def _typed_row(self, r):
+        cols = self.series_columns()
+        return [int(v) if c in SERIES_INT else v for c, v in zip(cols, r)]
 
     # ------------------------------------------------------------------ main loop
     def run(self, progress: bool = True) -> None:
@@ -304,7 +339,6 @@ class Simulation:
         if self.step_count == 0 and not self.series:
             self.record()
             self.write_snapshot()
-            self.next_snapshot = every_snap if every_snap > 0 else np.inf
             self.write_series()
         bar = Progress(self.t, t_end, self.op["log_every"], enabled=progress)
         eps = 1e-9 * t_end
@@ -321,15 +355,13 @@ class Simulation:
                     self.record()
                 if self.t >= self.next_snapshot - eps:
                     self.write_snapshot()
-                    while self.next_snapshot <= self.t + eps:
-                        self.next_snapshot += every_snap
+                    self.next_snapshot = next_time(self.t, every_snap)
                     self.write_series()
                 ck = self.t >= self.next_checkpoint - eps
                 if every_ck_steps and self.step_count % every_ck_steps == 0:
                     ck = True
                 if ck:
-                    while self.next_checkpoint <= self.t + eps:
-                        self.next_checkpoint += every_ck if every_ck > 0 else np.inf
+                    self.next_checkpoint = next_time(self.t, every_ck)
                     self.write_checkpoint()
                 bar.update(self.t, self.step_count, self.dt, self.dt_limit)
         finally:
@@ -355,6 +387,24 @@ def start(params: dict, run_dir, progress=True) -> Simulation:
 RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads")
 
 
+def overridable(key: str) -> bool:
+    return any(key == o or (o.endswith(".") and key.startswith(o)) for o in RESTART_OVERRIDABLE)
+
+
+def changed_keys(old: dict, new: dict, prefix: str = "") -> list[str]:
+    """Dotted keys whose values differ between two parameter dicts, except restart-overridable
+    ones."""
+    out = []
+    for k in sorted(set(old) | set(new)):
+        key = prefix + k
+        a, b = old.get(k), new.get(k)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += changed_keys(a, b, key + ".")
+        elif a != b and not overridable(key):
+            out.append(key)
+    return out
+
+
 def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation:
     """Continue the run in ``run_dir`` from its last readable checkpoint."""
     from .config import load_toml, set_dotted
@@ -367,7 +417,7 @@ def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation
         raise RunDirError(f"cannot restart: {d} has no params.toml (not a lesph run directory)")
     raw = load_toml(ptoml)
     for k, v in (overrides or {}).items():
-        if not any(k == o or (o.endswith(".") and k.startswith(o)) for o in RESTART_OVERRIDABLE):
+        if not overridable(k):
             raise ConfigError(f"{k}: cannot be changed on restart (only time.t_end, "
                               f"time.max_steps, output.* and numerics.threads can)")
         set_dotted(raw, k, v)
@@ -376,16 +426,24 @@ def restart(run_dir, overrides: dict | None = None, progress=True) -> Simulation
     cks = sim.checkpoint_paths() if (d / "checkpoints").is_dir() else []
     if not cks:
         raise RunDirError(f"cannot restart: {d} has no checkpoint in {d / 'checkpoints'}")
-    errors = []
+    errors, bad = [], []
     for ck in reversed(cks):
         try:
             sim.load_checkpoint(ck)
             break
         except io.CheckpointError as e:
             errors.append(str(e))
+            bad.append(ck)
             print(f"lesph: warning: {e}; trying an older checkpoint", file=sys.stderr)
     else:
         raise RunDirError(f"cannot restart: no readable checkpoint in {d}: {errors[0]}")
+    t_end = params["time"]["t_end"]
+    if "time.t_end" in (overrides or {}) and t_end <= sim.t:
+        raise ConfigError(f"time.t_end = {t_end:g} is not after the time of the checkpoint, "
+                          f"t = {sim.t:g}")
+    # unreadable newer checkpoints are kept aside (not deleted, not mistaken for the latest)
+    for ck in bad:
+        ck.rename(ck.with_name(ck.name + ".corrupt"))
     io.atomic_write_text(d / "params.toml", dumps_toml(params))
     sim.run(progress=progress)
     return sim

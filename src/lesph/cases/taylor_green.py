@@ -33,9 +33,9 @@ PARAMS = {
     "cells": Param(int, 2, "vortex cells per side n (even: 2 = classic vortex, 8 = seed array)",
                    lo=2),
     "Re": Param(float, 100.0, "Reynolds number U L / nu", lo=0.0, lo_open=True),
-    "L_dx": Param(int, 100, "resolution L / dx (particles per side)", lo=1),
-    "L": Param(float, 1.0, "box side L (m)", lo=0.0, lo_open=True),
-    "U": Param(float, 1.0, "velocity amplitude U (m/s)", lo=0.0, lo_open=True),
+    "L_dx": Param(int, 100, "resolution L / dx (particles per side)", lo=1, hi=20000),
+    "L": Param(float, 1.0, "box side L (m)", lo=1e-6, hi=1e6),
+    "U": Param(float, 1.0, "velocity amplitude U (m/s)", lo=1e-6, hi=1e6),
     "rho0": Param(float, 1.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
     "Ma": Param(float, 0.1, "Mach number U / c0 (c0 = U / Ma)", lo=0.0, lo_open=True),
     "allow_high_mach": Param(bool, False, "allow Ma > 0.1 (density variations > ~1 %)"),
@@ -52,14 +52,18 @@ DEFAULTS = {
 MACH_LIMIT = 0.1
 
 
-def check(params: dict) -> None:
-    """Cross-parameter checks (single values are checked by their Param)."""
+def check(params: dict, run: dict) -> None:
+    """Cross-parameter checks (single values are checked by their Param); ``run`` is the whole
+    resolved parameter set."""
     if params["cells"] % 2:
         raise ConfigError(f"{NAME}.cells: must be even for a periodic field, got {params['cells']}")
-    min_res = int(math.ceil(3 * SUPPORT_Q * H_DX)) + 2
+    skin = run["numerics"]["neighbour_skin"]
+    # the periodic box must hold three neighbour cells of side R + skin
+    min_res = int(math.floor(3 * (SUPPORT_Q * H_DX + skin))) + 1
     if params["L_dx"] < min_res:
-        raise ConfigError(f"{NAME}.L_dx: must be >= {min_res} (the periodic box must hold three "
-                          f"kernel radii R = 4 dx), got {params['L_dx']}")
+        raise ConfigError(f"{NAME}.L_dx: must be >= {min_res} with numerics.neighbour_skin = "
+                          f"{skin:g} (the periodic box must hold three cells of R + skin = "
+                          f"{SUPPORT_Q * H_DX + skin:g} dx), got {params['L_dx']}")
     if params["Ma"] > MACH_LIMIT:
         msg = (f"{NAME}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density variations "
                f"(~Ma^2) exceed about 1 %")

@@ -66,7 +66,7 @@ def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True
             j = nbr[i, k]
             x_ji = disp(xi, load(x, j), L, per)
             r2 = dot(x_ji, x_ji)
-            if r2 >= R2:
+            if r2 >= R2 or r2 == 0.0:     # r = 0 (coincident particles): no direction, skip
                 continue
             Fij = F(np.sqrt(r2), h, alpha)
             gradW = scale(-Fij, x_ji)          # grad_i W_ij = F x_ij, points towards j
