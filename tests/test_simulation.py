@@ -124,3 +124,12 @@ def test_coincident_particles_give_finite_rates():
     sim.nlist.build(st.x)
     r = sim.scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist)
     assert np.isfinite(r.dudt).all() and np.isfinite(r.drhodt).all()
+
+
+def test_stepping_by_hand_passes_snapshot_times():
+    """step() without run() must not stall on a snapshot time it landed on."""
+    sim = Simulation(tg_params(output__snapshot_every=0.01))
+    sim.initialise()
+    while sim.t < 0.03 and sim.step_count < 100:
+        sim.step()
+    assert sim.t >= 0.03 and sim.step_count < 100

@@ -173,7 +173,10 @@ class Simulation:
         if not dt > DT_COLLAPSE * t_end:
             raise BlowUp(f"time step collapsed at t = {self.t:.6g}, step {self.step_count}: "
                          f"dt = {dt:.3g} ({name} limit)")
-        # land exactly on the next snapshot time and on t_end
+        # land exactly on the next snapshot time and on t_end (run() moves next_snapshot on
+        # after writing; a caller stepping by hand gets it moved here)
+        if self.next_snapshot <= self.t:
+            self.next_snapshot = next_time(self.t, self.op["snapshot_every"])
         target, label = min((t_end, "t_end"), (self.next_snapshot, "snapshot"))
         land = self.t + dt * (1 + 1e-9) >= target
         if land:
@@ -184,6 +187,7 @@ class Simulation:
         self.step_count += 1
         self.t = target if land else self.t + dt
         self.dt, self.dt_limit = dt, name
+        self.scheme.after_step(self)
         self._check_health()
         self.timers["step"] += time.perf_counter() - t0
 

@@ -3,6 +3,7 @@
 from .delta_les import DeltaLES
 from .delta_sph import DeltaSPH
 from .ql_delta_les import QLDeltaLES
+from .sps import SPS
 
-SCHEMES = {s.name: s for s in (DeltaSPH, QLDeltaLES, DeltaLES)}
+SCHEMES = {s.name: s for s in (DeltaSPH, QLDeltaLES, DeltaLES, SPS)}
 DEFAULT_SCHEME = DeltaSPH.name

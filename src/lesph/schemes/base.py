@@ -49,6 +49,9 @@ class Scheme:
     def dt_limits(self, u, rates: Rates, cfl: dict) -> dict[str, float]:  # pragma: no cover
         raise NotImplementedError
 
+    def after_step(self, sim) -> None:
+        """Hook run at the end of every step (e.g. a density filter); default: nothing."""
+
     def fields(self, x, u, rho, m, nlist) -> dict[str, np.ndarray]:
         """Extra per-particle fields for snapshots (p, V and scheme-specific ones)."""
         return {}

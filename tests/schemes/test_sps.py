@@ -1,0 +1,74 @@
+"""SPS (Dalrymple & Rogers 2006): conservation, the stress on a linear shear, Shepard filter."""
+
+import math
+
+import numpy as np
+import pytest
+
+from lesph.domain import Box
+from lesph.neighbours import NeighbourList
+from lesph.schemes.base import Setup
+from lesph.schemes.sps import SPS
+from helpers import lattice, periodic_box
+from schemes.test_les import random_state
+
+PARAMS = {k: v.default for k, v in SPS.PARAMS.items()}
+
+
+@pytest.mark.parametrize("dim,n,seed", [(2, 24, 0), (2, 24, 1), (3, 14, 0)])
+@pytest.mark.parametrize("terms", [("pressure",), ("viscous",), ("sps",), None])
+def test_momentum_conserved_per_term(terms, dim, n, seed):
+    setup, nl, x, u, rho, m = random_state(dim, n, seed)
+    r = SPS(PARAMS, setup).rhs(x, u, rho, m, nl, terms)
+    f = m * r.dudt
+    scale = np.sqrt((f * f).sum(axis=0)).sum()
+    assert scale > 0
+    assert np.abs(f.sum(axis=1)).max() <= 1e-13 * scale
+
+
+def test_stress_on_linear_shear():
+    """u = (gamma y, 0): S_xy = gamma/2, |S| = |gamma|, tr S = 0, so
+    tau_xy/rho = nu_t gamma, tau_xx/rho = tau_yy/rho = -(2/3) C_I Delta^2 gamma^2,
+    nu_t = (C_s Delta)^2 |gamma|, Delta = dx/sqrt(2).  Plain (unrenormalised) gradient: exact to
+    the lattice moment B = 0.9992 I, i.e. 1e-3, on particles away from the non-periodic faces."""
+    x, dx = lattice(32)
+    box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
+    setup = Setup(dim=2, box=box, dx=dx, h=2 * dx, rho0=1.0, c0=10.0, nu=0.01, U=1.0)
+    nl = NeighbourList(box, 4 * dx, 0.0)
+    nl.build(x)
+    gamma = 3.0
+    u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
+    rho = np.full(x.shape[1], 1.02)
+    m = rho * dx * dx
+    sch = SPS(PARAMS, setup)
+    sch.rhs(x, u, rho, m, nl)
+    inner = (x[1] > 4 * dx) & (x[1] < 1 - 4 * dx)
+    Delta = dx / math.sqrt(2)
+    nu_t = (0.12 * Delta) ** 2 * gamma
+    A = sch.last.A[:, inner] * rho[inner]               # stored tau/rho^2 -> tau/rho
+    iso = -(2.0 / 3.0) * 0.0066 * Delta ** 2 * gamma ** 2
+    assert sch.last.S_norm[inner] == pytest.approx(gamma, rel=1e-3)
+    assert sch.last.nu_t[inner] == pytest.approx(nu_t, rel=1e-3)
+    assert A[1] == pytest.approx(nu_t * gamma, rel=2e-3) and np.allclose(A[1], A[2])
+    assert A[0] == pytest.approx(iso, rel=2e-3) and A[3] == pytest.approx(iso, rel=2e-3)
+
+
+def test_shepard_filter():
+    """On a uniform periodic lattice summation density returns rho0 to 1e-12; on noisy
+    densities the filter reduces the noise."""
+    from lesph.runconfig import resolve
+    from lesph.simulation import Simulation
+    sim = Simulation(resolve({"scheme": "sps", "sps": {"shepard_every": 1},
+                              "taylor_green": {"L_dx": 24}}))
+    sim.initialise()
+    st = sim.state
+    st.rho[:] = 1.0
+    st.m[:] = sim.setup.dx ** 2
+    sim.step_count = 1
+    sim.scheme.after_step(sim)
+    assert np.abs(st.rho - 1.0).max() < 1e-12
+    rng = np.random.default_rng(0)
+    st.rho = 1.0 + 0.01 * rng.uniform(-1, 1, st.n)
+    before = np.std(st.rho)
+    sim.scheme.after_step(sim)
+    assert np.std(sim.state.rho) < 0.5 * before
