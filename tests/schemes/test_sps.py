@@ -9,7 +9,7 @@ from lesph.domain import Box
 from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.sps import SPS
-from helpers import lattice, periodic_box
+from helpers import lattice
 from schemes.test_les import random_state
 
 PARAMS = {k: v.default for k, v in SPS.PARAMS.items()}
