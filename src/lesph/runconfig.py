@@ -21,13 +21,13 @@ def resolve(raw: dict) -> dict:
     if case_name not in CASES:
         raise ConfigError(f"case: unknown case {case_name!r}; built-in cases: "
                           f"{', '.join(sorted(CASES))}")
-    scheme_name = raw.get("scheme", DEFAULT_SCHEME)
+    case = CASES[case_name]
+    scheme_name = raw.get("scheme", getattr(case, "DEFAULTS", {}).get("scheme", DEFAULT_SCHEME))
     if not isinstance(scheme_name, str):
         raise ConfigError(f"scheme: expected a scheme name, got {scheme_name!r}")
     if scheme_name not in SCHEMES:
         raise ConfigError(f"scheme: unknown scheme {scheme_name!r}; available: "
                           f"{', '.join(sorted(SCHEMES))}")
-    case = CASES[case_name]
     scheme = SCHEMES[scheme_name]
     allowed = {"case", "scheme", case_name, scheme_name, *SECTIONS}
     for k, v in raw.items():
@@ -37,7 +37,7 @@ def resolve(raw: dict) -> dict:
                                   f"and scheme {scheme_name!r}")
             raise ConfigError(f"unknown key {k!r}; top-level keys: case, scheme, [{case_name}], "
                               f"[{scheme_name}], " + ", ".join(f"[{s}]" for s in SECTIONS))
-    raw = merge(getattr(case, "DEFAULTS", {}), raw)
+    raw = merge({k: v for k, v in getattr(case, "DEFAULTS", {}).items() if k != "scheme"}, raw)
     out = {"case": case_name, "scheme": scheme_name,
            case_name: check_section(case_name, case.PARAMS, raw.get(case_name)),
            scheme_name: check_section(scheme_name, scheme.PARAMS, raw.get(scheme_name))}

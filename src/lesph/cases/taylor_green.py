@@ -52,23 +52,23 @@ DEFAULTS = {
 MACH_LIMIT = 0.1
 
 
-def check(params: dict, run: dict) -> None:
+def check(params: dict, run: dict, name: str = NAME) -> None:
     """Cross-parameter checks (single values are checked by their Param); ``run`` is the whole
-    resolved parameter set."""
+    resolved parameter set; ``name`` is the section named in messages."""
     if params["cells"] % 2:
-        raise ConfigError(f"{NAME}.cells: must be even for a periodic field, got {params['cells']}")
+        raise ConfigError(f"{name}.cells: must be even for a periodic field, got {params['cells']}")
     skin = run["numerics"]["neighbour_skin"]
     # the periodic box must hold three neighbour cells of side R + skin
     min_res = int(math.floor(3 * (SUPPORT_Q * H_DX + skin))) + 1
     if params["L_dx"] < min_res:
-        raise ConfigError(f"{NAME}.L_dx: must be >= {min_res} with numerics.neighbour_skin = "
+        raise ConfigError(f"{name}.L_dx: must be >= {min_res} with numerics.neighbour_skin = "
                           f"{skin:g} (the periodic box must hold three cells of R + skin = "
                           f"{SUPPORT_Q * H_DX + skin:g} dx), got {params['L_dx']}")
     if params["Ma"] > MACH_LIMIT:
-        msg = (f"{NAME}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density variations "
+        msg = (f"{name}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density variations "
                f"(~Ma^2) exceed about 1 %")
         if not params["allow_high_mach"]:
-            raise ConfigError(msg + f"; set {NAME}.allow_high_mach = true to run anyway")
+            raise ConfigError(msg + f"; set {name}.allow_high_mach = true to run anyway")
         warnings.warn(msg, stacklevel=2)
 
 

@@ -1,0 +1,62 @@
+"""2D freely decaying turbulence from the 8 x 8 Taylor-Green array on packed particles
+[Headway §3; spec §8].
+
+u = U sin(k0 x) cos(k0 y), v = -U cos(k0 x) sin(k0 y), p = (rho0 U^2/4)[cos 2k0x + cos 2k0y],
+rho = rho0 + p/c0^2, k0 = 8 pi / L, sampled at positions packed from a random start
+(:mod:`lesph.packing`, cached per (L/dx, seed)); the residual disorder of the packing is the only
+perturbation of the array and triggers the transition.  m_i = rho_i(0) L^2 / N.
+Snapshots every 0.5 L/U land exactly on tU/L = 1, 2, 3, 5.  Default scheme ql_delta_les.
+Expected cost: L/dx = 150 (22 500 particles), Re = 1e4, to tU/L = 5, is a few minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..config import Param
+from ..particles import Particles
+from ..schemes.base import Setup
+from . import taylor_green
+
+NAME = "decaying_turbulence"
+DOC = "8x8 Taylor-Green array on packed particles (2D decaying turbulence, Headway §3)"
+
+PARAMS = {
+    "Re": Param(float, 1e4, "Reynolds number U L / nu", lo=0.0, lo_open=True),
+    "L_dx": Param(int, 150, "resolution L / dx (sqrt of the particle number)", lo=1, hi=20000),
+    "L": Param(float, 1.0, "box side L (m)", lo=1e-6, hi=1e6),
+    "U": Param(float, 1.0, "velocity amplitude U (m/s)", lo=1e-6, hi=1e6),
+    "rho0": Param(float, 1.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
+    "Ma": Param(float, 0.1, "Mach number U / c0", lo=0.0, lo_open=True),
+    "allow_high_mach": Param(bool, False, "allow Ma > 0.1 (density variations > ~1 %)"),
+    "seed": Param(int, 1, "random seed of the packing start", lo=0),
+}
+
+DEFAULTS = {
+    "scheme": "ql_delta_les",
+    "time": {"t_end": 5.0},
+    "output": {"snapshot_every": 0.5, "checkpoint_every": 1.0, "series_every": 5},
+}
+
+CELLS = 8
+
+
+def _tg(params: dict) -> dict:
+    return {**params, "cells": CELLS, "perturb": 0.0}
+
+
+def check(params: dict, run: dict) -> None:
+    taylor_green.check(_tg(params), run, name=NAME)
+
+
+def setup(params: dict) -> Setup:
+    return taylor_green.setup(_tg(params))
+
+
+def particles(params: dict, setup: Setup) -> Particles:
+    from ..packing import packed_positions
+    x, _ = packed_positions(params["L_dx"], dim=2, L=params["L"], seed=params["seed"])
+    u, p = taylor_green.exact(_tg(params), setup, x, 0.0)
+    rho = setup.rho0 + p / setup.c0 ** 2
+    m = rho * params["L"] ** 2 / x.shape[1]
+    return Particles(x, u, rho, m, np.arange(x.shape[1]))
