@@ -51,6 +51,29 @@ class _KeyedCache(FunctionCache):
         digest = hashlib.sha256(self._lesph_key.encode()).hexdigest()
         return (sig, codegen.magic_tuple(), (digest, SOURCE_HASH))
 
+    # The index pickles argument types (our namedtuple classes) by reference; an index written
+    # by another version of lesph may name a class that no longer exists.  Numba lets that
+    # error escape, so a stale index is treated as a miss and replaced.
+    def load_overload(self, sig, target_context):
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception:
+            self._drop_index()
+            return None
+
+    def save_overload(self, sig, data):
+        try:
+            super().save_overload(sig, data)
+        except Exception:
+            self._drop_index()
+            super().save_overload(sig, data)
+
+    def _drop_index(self):
+        try:
+            Path(self._cache_file._index_path).unlink(missing_ok=True)
+        except (AttributeError, OSError):
+            pass
+
 
 def body(spec: str = ""):
     """Decorator for per-particle bodies; ``spec`` names the factory specialisation (e.g. DIM).

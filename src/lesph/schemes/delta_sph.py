@@ -23,23 +23,12 @@ from ..backends import cpu
 from ..config import Param
 from ..physics.continuity import velocity_divergence_ij
 from ..physics.density_diffusion import delta_sph_diffusion_ij, psi_dot_gradW_ij
-from ..physics.eos import pressure_linear_i
 from ..physics.momentum import pi_ij, pressure_acceleration_ij, viscous_acceleration_ij
-from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
 from ..vec import vector_ops
 from .base import Rates, Scheme
 
 Pass2In = operators.inputs("Pass2In", "u rho p V gL rho0 c0 nu K delta", __name__)
 Pass2Out = namedtuple("Pass2Out", "drho du")
-EOSIn = namedtuple("EOSIn", "rho m rho0 c0")
-EOSOut = namedtuple("EOSOut", "p V")
-
-
-@cpu.body()
-def eos_body(i, P, O):
-    """p_i from the linear EOS and V_i = m_i / rho_i."""
-    O.p[i] = pressure_linear_i(P.rho[i], P.rho0, P.c0)
-    O.V[i] = P.m[i] / P.rho[i]
 
 
 @lru_cache(maxsize=None)
@@ -101,26 +90,10 @@ class DeltaSPH(Scheme):
     def __init__(self, params, setup):
         super().__init__(params, setup)
         self.K = 2.0 * (setup.dim + 2)          # K = 2(d + 2)  [Headway eq. 18]
-        self._work = {}
-
-    def _arrays(self, n):
-        if self._work.get("n") != n:
-            self._work = dict(n=n, p=np.empty(n), V=np.empty(n))
-        return self._work
-
-    def eos(self, rho, m):
-        """(p, V) for every particle."""
-        w = self._arrays(rho.size)
-        s = self.setup
-        cpu.launch(eos_body, rho.size, EOSIn(rho, m, s.rho0, s.c0), EOSOut(w["p"], w["V"]))
-        return w["p"], w["V"]
 
     def rhs(self, x, u, rho, m, nlist, terms=None):
         s = self.setup
-        terms = self.TERMS if terms is None else tuple(terms)
-        unknown = set(terms) - set(self.TERMS)
-        if unknown:
-            raise ValueError(f"unknown delta_sph terms {sorted(unknown)}; known: {self.TERMS}")
+        terms = self.check_terms(terms)
         dim, n = x.shape
         p, V = self.eos(rho, m)
         geo = operators.geometry(x, nlist, s.h)
@@ -135,17 +108,3 @@ class DeltaSPH(Scheme):
         cpu.launch(body, n, Pass2In(*geo, u, rho, p, V, gL, s.rho0, s.c0, s.nu, self.K,
                                     float(self.params["delta"])), out)
         return Rates(u, out.du, out.drho)
-
-    def dt_limits(self, u, rates, cfl):
-        s = self.setup
-        umax = float(np.sqrt((u * u).sum(axis=0)).max())
-        amax = float(np.sqrt((rates.dudt ** 2).sum(axis=0)).max())
-        return {
-            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, umax),
-            "viscous": dt_viscous(cfl["viscous"], s.h, s.nu),
-            "force": dt_force(cfl["force"], s.h, amax),
-        }
-
-    def fields(self, x, u, rho, m, nlist):
-        p, V = self.eos(rho, m)
-        return {"p": p.copy(), "V": V.copy()}

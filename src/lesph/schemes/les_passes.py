@@ -31,7 +31,7 @@ from ..physics.operators import gradient_weight_ij, renormalisation_weight_ij
 from ..physics.shifting import shifting_clamp_i, shifting_prefactor, shifting_weight_ij
 from ..physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity_i, strain_rate_norm_i
 from ..config import Param
-from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
+from ..physics.timestep import dt_viscous
 from ..vec import vector_ops
 from .base import Rates, Scheme
 
@@ -217,29 +217,11 @@ class DeltaLESBase(Scheme):
         self.K = 2.0 * (s.dim + 2)                      # K = 2(d + 2)  [Headway eq. 18]
         self.ell = kernels.SUPPORT_Q * s.h              # ell = kernel radius R  [spec §0.3]
         self.passes = LESPasses(s.dim, self.SHIFTING, self.RENORMALISED_PSI)
-        self._p = self._V = None
         self.last = None
-
-    def default_terms(self):
-        return self.TERMS
-
-    def eos(self, rho, m):
-        from .delta_sph import EOSIn, EOSOut, eos_body
-        n = rho.size
-        if self._p is None or self._p.size != n:
-            self._p, self._V = np.empty(n), np.empty(n)
-        s = self.setup
-        cpu.launch(eos_body, n, EOSIn(rho, m, s.rho0, s.c0), EOSOut(self._p, self._V))
-        return self._p, self._V
 
     def rhs(self, x, u, rho, m, nlist, terms=None):
         s = self.setup
-        terms = self.default_terms() if terms is None else tuple(terms)
-        unknown = set(terms) - set(PASS2_TERMS)
-        if unknown or (not self.SHIFTING and set(terms) & {"shifting_flux", "shifting_momentum",
-                                                          "divergence_correction"}):
-            raise ValueError(f"unknown {self.name} terms {sorted(set(terms) - set(self.TERMS))};"
-                             f" known: {self.TERMS}")
+        terms = self.check_terms(terms)
         p, V = self.eos(rho, m)
         prm = self.params
         W_dx = kernels.wendland_c2_W(s.dx, s.h, kernels.alpha_d(s.dim, s.h))
@@ -252,29 +234,22 @@ class DeltaLESBase(Scheme):
         dxdt = u + o1.du if self.SHIFTING else u
         return Rates(dxdt, o2.acc, o2.drho)
 
-    def dt_limits(self, u, rates, cfl):
-        s = self.setup
-        umax = float(np.sqrt((u * u).sum(axis=0)).max())
-        amax = float(np.sqrt((rates.dudt ** 2).sum(axis=0)).max())
-        nu_t_max = float(self.last.nu_t.max())
-        nu_d_max = float(self.last.nu_delta.max())
-        out = {
-            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, umax),
-            "viscous": dt_viscous(cfl["viscous"], s.h, s.nu + nu_t_max),
-            "force": dt_force(cfl["force"], s.h, amax),
-        }
-        if nu_d_max > 0:
-            out["diffusion"] = dt_viscous(self.params["C_d"], s.h, nu_d_max)
-        return out
+    def eddy_viscosity_max(self):
+        return float(self.last.nu_t.max())
 
-    def fields(self, x, u, rho, m, nlist):
-        p, V = self.eos(rho, m)
-        out = {"p": p.copy(), "V": V.copy()}
-        if self.last is not None:
-            out.update(D_norm=self.last.D_norm.copy(), nu_t=self.last.nu_t.copy(),
-                       nu_delta=self.last.nu_delta.copy())
-            if self.SHIFTING:
-                out["delta_u"] = self.last.du.copy()
+    def extra_dt_limits(self, cfl):
+        # the nu^delta diffusion limit  [spec §2.6, P]
+        nu_d_max = float(self.last.nu_delta.max())
+        return {"diffusion": dt_viscous(self.params["C_d"], self.setup.h, nu_d_max)} \
+            if nu_d_max > 0 else {}
+
+    def extra_fields(self):
+        if self.last is None:
+            return {}
+        out = {"D_norm": self.last.D_norm.copy(), "nu_t": self.last.nu_t.copy(),
+               "nu_delta": self.last.nu_delta.copy()}
+        if self.SHIFTING:
+            out["delta_u"] = self.last.du.copy()
         return out
 
 

@@ -27,7 +27,6 @@ from ..config import Param
 from ..physics.momentum import pressure_acceleration_ij
 from ..physics.sps import (laminar_viscosity_lo_shao_ij, mass_flux_continuity_ij,
                            shepard_density_i, sps_eddy_viscosity_i, sps_stress_component_i)
-from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
 from ..physics.turbulence import strain_rate_norm_i
 from ..vec import vector_ops
 from .base import Rates, Scheme
@@ -176,30 +175,22 @@ class SPS(Scheme):
         self.last = None
         self.n = -1
 
-    def eos(self, rho, m):
-        from .delta_sph import EOSIn, EOSOut, eos_body
-        n = rho.size
+    def _work(self, n):
         if self.n != n:
             d = self.setup.dim
             self.n = n
-            self._p, self._V = np.empty(n), np.empty(n)
             self._o1 = SPSPass1Out(np.empty((d * d, n)), np.empty(n), np.empty(n))
             self._o2 = SPSPass2Out(np.empty(n), np.empty((d, n)))
-        s = self.setup
-        cpu.launch(eos_body, n, EOSIn(rho, m, s.rho0, s.c0), EOSOut(self._p, self._V))
-        return self._p, self._V
+        return self._o1, self._o2
 
     def rhs(self, x, u, rho, m, nlist, terms=None):
         s = self.setup
-        terms = self.TERMS if terms is None else tuple(terms)
-        unknown = set(terms) - set(self.TERMS)
-        if unknown:
-            raise ValueError(f"unknown sps terms {sorted(unknown)}; known: {self.TERMS}")
+        terms = self.check_terms(terms)
         dim, n = x.shape
         p, V = self.eos(rho, m)
         geo = operators.geometry(x, nlist, s.h)
         prm = self.params
-        o1, o2 = self._o1, self._o2
+        o1, o2 = self._work(n)
         cpu.launch(pass1_body(dim), n, SPSPass1In(*geo, u, rho, V, prm["C_s"], prm["C_I"],
                                                   self.Delta), o1)
         cpu.launch(pass2_body(dim, *(t in terms for t in self.TERMS)), n,
@@ -207,15 +198,8 @@ class SPS(Scheme):
         self.last = o1
         return Rates(u, o2.acc, o2.drho)
 
-    def dt_limits(self, u, rates, cfl):
-        s = self.setup
-        umax = float(np.sqrt((u * u).sum(axis=0)).max())
-        amax = float(np.sqrt((rates.dudt ** 2).sum(axis=0)).max())
-        return {
-            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, umax),
-            "viscous": dt_viscous(cfl["viscous"], s.h, s.nu + float(self.last.nu_t.max())),
-            "force": dt_force(cfl["force"], s.h, amax),
-        }
+    def eddy_viscosity_max(self):
+        return float(self.last.nu_t.max())
 
     def after_step(self, sim) -> None:
         """Shepard filter every ``shepard_every`` steps (on the step-end state)."""
@@ -231,9 +215,7 @@ class SPS(Scheme):
                        out)
             st.rho = out.rho
 
-    def fields(self, x, u, rho, m, nlist):
-        p, V = self.eos(rho, m)
-        out = {"p": p.copy(), "V": V.copy()}
-        if self.last is not None:
-            out.update(nu_t=self.last.nu_t.copy(), S_norm=self.last.S_norm.copy())
-        return out
+    def extra_fields(self):
+        if self.last is None:
+            return {}
+        return {"nu_t": self.last.nu_t.copy(), "S_norm": self.last.S_norm.copy()}
