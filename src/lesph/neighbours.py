@@ -203,6 +203,17 @@ class NeighbourList:
         self.x_build = x.copy()
         self.builds += 1
 
+    def reorder_and_build(self, x: np.ndarray) -> np.ndarray:
+        """Sort the particles by cell and build the table on the sorted positions.
+
+        Returns ``order`` (new particle k is old particle order[k]); the caller must apply it
+        to every per-particle array, ``x`` included, which is built from as ``x[:, order]``.
+        """
+        order, cell_start, coords = self.sort(x)
+        self.build(np.ascontiguousarray(x[:, order]),
+                   (np.arange(x.shape[1]), cell_start, np.ascontiguousarray(coords[:, order])))
+        return order
+
     def valid(self, x: np.ndarray) -> bool:
         """True while every particle is within skin/2 of where the table was built."""
         if self.x_build is None or self.x_build.shape != x.shape:

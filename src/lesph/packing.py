@@ -19,7 +19,6 @@ Packed positions are cached on disk per (DIM, L/dx, seed, tol) in ``$LESPH_CACHE
 
 from __future__ import annotations
 
-import hashlib
 import os
 from collections import namedtuple
 from dataclasses import dataclass
@@ -103,15 +102,13 @@ def pack(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1, tol: float = TO
     nl = NeighbourList(box, kernels.SUPPORT_Q * h, 1.0 * dx)
     out = PackOut(np.empty(n), np.empty((dim, n)))
     body = packing_body(dim)
-    residual = np.inf
     it = 0
     converged = False
     for it in range(1, max_iter + 1):
         if not nl.valid(x):
-            order, cell_start, coords = nl.sort(x)
+            order = nl.reorder_and_build(x)
             x = np.ascontiguousarray(x[:, order])
             u = np.ascontiguousarray(u[:, order])
-            nl.build(x, (np.arange(n), cell_start, np.ascontiguousarray(coords[:, order])))
         cpu.launch(body, n, PackIn(*operators.geometry(x, nl, h), V0), out)
         residual, ke = _kick_drift(x, u, out.grad, dt, beta, 1.0 / (1.0 + zeta * dt), h)
         box.wrap(x)
@@ -178,7 +175,3 @@ def packed_positions(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1,
     with atomic_write(path) as f:
         np.savez(f, x=p.x, **report)
     return p.x * L, report
-
-
-def digest(x: np.ndarray) -> str:
-    return hashlib.sha256(np.ascontiguousarray(x).tobytes()).hexdigest()[:16]

@@ -118,7 +118,7 @@ class Simulation:
     def initialise(self) -> None:
         """Initial particles from the case; first neighbour build (with reordering)."""
         self.state = self.case.particles(self.case_params, self.setup)
-        self._rebuild(reorder=True)
+        self._rebuild()
         self._schedule()
 
     def _schedule(self) -> None:
@@ -126,17 +126,11 @@ class Simulation:
         self.next_snapshot = next_time(self.t, self.op["snapshot_every"])
         self.next_checkpoint = next_time(self.t, self.op["checkpoint_every"])
 
-    def _rebuild(self, reorder: bool) -> None:
+    def _rebuild(self) -> None:
+        """Neighbour rebuild at a step boundary, with physical reordering by cell (keeps the
+        neighbours of i close to i in memory)."""
         t0 = time.perf_counter()
-        st = self.state
-        order, cell_start, coords = self.nlist.sort(st.x)
-        if reorder:
-            # physical reordering by cell keeps the neighbours of i close to i in memory
-            st.permute(order)
-            self.nlist.build(st.x, (np.arange(st.n), cell_start,
-                                    np.ascontiguousarray(coords[:, order])))
-        else:
-            self.nlist.build(st.x, (order, cell_start, coords))
+        self.state.permute(self.nlist.reorder_and_build(self.state.x))
         self.timers["neighbours"] += time.perf_counter() - t0
 
     def _rhs(self, x, u, rho, table_fresh=False):
@@ -166,7 +160,7 @@ class Simulation:
         st = self.state
         fresh = not self.nlist.valid(st.x)
         if fresh:
-            self._rebuild(reorder=True)
+            self._rebuild()
         k1 = self._rhs(st.x, st.u, st.rho, table_fresh=fresh)
         dt, name = self.choose_dt(k1)
         t_end = self.tp["t_end"]
