@@ -31,7 +31,8 @@ def test_momentum_drift_500_steps():
     assert sim.step_count == 500
     s = sim.summary()
     P = np.array([s["P_x"], s["P_y"]])
-    P0 = np.array([sim.series[0][6], sim.series[0][7]])
+    cols = sim.series_columns()
+    P0 = np.array([sim.series[0][cols.index("P_x")], sim.series[0][cols.index("P_y")]])
     assert np.abs(P - P0).max() <= 1e-12 * s["sum_m_abs_u"]
     # the particles moved and reordered: the test is not trivially on a frozen lattice
     assert sim.nlist.builds > 5

@@ -57,3 +57,21 @@ def first_bad_particle(x, u, rho, rho0, band):
         i = int(np.argmax(dev))
         return i, f"density rho = {rho[i]:.6g} outside rho0 (1 +- {band:g})"
     return None, ""
+
+
+def vorticity(x, u, V, nlist, h):
+    """Vorticity from the renormalised velocity gradient G_ab = <d u_a / d x_b>^L [Headway eq. 20]:
+    omega = G_yx - G_xy in 2D (shape (n,)), omega = curl u in 3D (shape (3, n)); units 1/s."""
+    from .operators import renormalised_gradient
+    G = [renormalised_gradient(x, V, np.ascontiguousarray(u[a]), nlist, h)
+         for a in range(u.shape[0])]
+    if u.shape[0] == 2:
+        return G[1][0] - G[0][1]
+    return np.stack([G[2][1] - G[1][2], G[0][2] - G[2][0], G[1][0] - G[0][1]])
+
+
+def enstrophy(omega, V):
+    """Enstrophy Z = 1/2 sum_i V_i |omega_i|^2 (m^2/s^2 per unit depth in 2D); the standard
+    definition, not given in the seed."""
+    w2 = omega * omega if omega.ndim == 1 else (omega * omega).sum(axis=0)
+    return 0.5 * float(np.dot(V, w2))

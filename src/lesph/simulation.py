@@ -205,12 +205,18 @@ class Simulation:
 
     def series_columns(self) -> list[str]:
         dims = "xyz"[: self.setup.dim]
-        return SERIES_BASE + [f"P_{c}" for c in dims] + [
+        return SERIES_BASE + ["enstrophy"] + [f"P_{c}" for c in dims] + [
             "sum_m_abs_u", "u_max", "rho_min", "rho_max", "neighbour_builds", "wall_s"]
 
     def record(self) -> None:
+        st = self.state
+        # the next step would rebuild here too, so this keeps runs and restarts identical
+        if not self.nlist.valid(st.x):
+            self._rebuild()
         s = self.summary()
-        row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"]]
+        Z = diagnostics.enstrophy(diagnostics.vorticity(st.x, st.u, st.m / st.rho, self.nlist,
+                                                        self.setup.h), st.m / st.rho)
+        row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"], Z]
         row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
         row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"], self.nlist.builds,
                 self.wall()]

@@ -259,5 +259,5 @@ LES_PARAMS = {
     "C_delta": Param(float, 1.5, "C_delta of nu^delta = (C_delta ell)^2 ||D||  [Headway eq. 21]",
                      lo=0.0),
     "C_d": Param(float, 0.125, "C_d in the diffusion limit dt = C_d h^2 / max nu^delta "
-                 "[spec §2.6]", lo=0.0, lo_open=True, hi=1.0),
+                 "[spec §2.6]", lo=0.0, lo_open=True, hi=10.0),
 }
