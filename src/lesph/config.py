@@ -73,7 +73,9 @@ class Param:
 
 TIME = {
     "t_end": Param(float, 1.0, "end time (s)", lo=0.0, lo_open=True),
-    "cfl_acoustic": Param(float, 1.0, "C_a in dt = C_a h/(c0 + U_max)  [spec §2.6]", lo=0.0,
+    # 1.5 (spec §2.6 house habit): the scan in validation/cfl ran every LES scheme to the end
+    # at 1.5 and beyond (docs/numerics.md "Time integration")
+    "cfl_acoustic": Param(float, 1.5, "C_a in dt = C_a h/(c0 + U_max)  [spec §2.6]", lo=0.0,
                           lo_open=True, hi=3.0),
     "cfl_viscous": Param(float, 0.125, "C_nu in dt = C_nu h^2/nu  [spec §2.6]", lo=0.0,
                          lo_open=True, hi=1.0),

@@ -258,6 +258,9 @@ LES_PARAMS = {
                  "[Headway eq. 16]", lo=0.0),
     "C_delta": Param(float, 1.5, "C_delta of nu^delta = (C_delta ell)^2 ||D||  [Headway eq. 21]",
                      lo=0.0),
-    "C_d": Param(float, 0.125, "C_d in the diffusion limit dt = C_d h^2 / max nu^delta "
-                 "[spec §2.6]", lo=0.0, lo_open=True, hi=10.0),
+    # 0.5, not the spec's provisional 0.125: RK4 blows up between C_d = 0.75 and 1.0 on the
+    # decaying-turbulence case, so 0.5 keeps a 1.5x margin at a quarter of the steps
+    # (validation/cfl, docs/numerics.md "Time integration")
+    "C_d": Param(float, 0.5, "C_d in the diffusion limit dt = C_d h^2 / max nu^delta "
+                 "[spec §2.6; value from validation/cfl]", lo=0.0, lo_open=True, hi=10.0),
 }
