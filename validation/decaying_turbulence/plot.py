@@ -29,6 +29,7 @@ import numpy as np
 from lesph import io
 from lesph.domain import Box
 from lesph.mls import mls_to_grid
+from lesph.spectra import variance_share_above
 
 HERE = Path(__file__).resolve().parent
 SCHEMES = ["ql_delta_les", "delta_les", "sps"]
@@ -48,7 +49,7 @@ def series(d: Path) -> dict[str, np.ndarray]:
 
 
 def snapshot_at(d: Path, t: float):
-    for time, rel in io.PVDIndex(d / "particles.pvd").entries():
+    for time, rel in io.PVDIndex(d / "particles.pvd").entries:
         if abs(time - t) < 1e-9:
             return io.read_vtp(d / rel)
     return None
@@ -66,11 +67,7 @@ def pressure_grid(d: Path, t: float, L_dx: int):
 
 def noise_share(pg: np.ndarray, L_dx: int) -> float:
     """Share of the variance of p at |n| > n_R/2, n_R = L/R = L_dx/4 (integer wavenumbers n)."""
-    ph = np.fft.fft2(pg - pg.mean())
-    n = np.fft.fftfreq(L_dx, 1.0 / L_dx)
-    nn = np.hypot(*np.meshgrid(n, n, indexing="ij"))
-    power = np.abs(ph) ** 2
-    return float(power[nn > L_dx / 8].sum() / power.sum())
+    return variance_share_above(pg, L_dx / 8)
 
 
 def main(argv=None):
@@ -87,6 +84,7 @@ def main(argv=None):
     if not runs:
         raise SystemExit(f"no runs in {HERE / 'runs'} for L/dx = {L_dx}: run run.py first")
     ser = {k: series(d) for k, d in runs.items()}
+    ser = {k: q for k, q in ser.items() if len(q["t"]) > 1}
     (HERE / "data").mkdir(exist_ok=True)
 
     # -- histories
@@ -99,7 +97,9 @@ def main(argv=None):
             ax[0, c].plot(q["t"], q["E_K"] / q["E_K"][0], label=LABEL[s])
             if "enstrophy" in q:
                 ax[1, c].plot(q["t"], q["enstrophy"] / q["enstrophy"][0], label=LABEL[s])
-            ax[2, c].semilogy(q["t"][1:], q["dt"][1:], lw=0.7, label=LABEL[s])
+            free = np.array(["snapshot" not in n and "t_end" not in n for n in q["dt_limit"]])
+            free[0] = False    # steps shortened to land on output times are left out
+            ax[2, c].semilogy(q["t"][free], q["dt"][free], lw=0.7, label=LABEL[s])
         ax[0, c].set_title(f"Re = {Re:.0e}, L/Δx = {L_dx}")
         ax[0, c].set_ylabel("E_K / E_K(0)")
         ax[1, c].set_ylabel("Z / Z(0)")
@@ -124,7 +124,8 @@ def main(argv=None):
     fig, ax = plt.subplots(2, 3, figsize=(13, 8.4), squeeze=False)
     for r, Re in enumerate(RES):
         avail = [pg[(s, Re)] for s in SCHEMES if pg.get((s, Re)) is not None]
-        vmax = max((np.nanmax(np.abs(g - g.mean())) for g in avail), default=1.0)
+        # one scale per row, from the 99.5th percentile so single noisy nodes do not wash it out
+        vmax = max((np.nanpercentile(np.abs(g - g.mean()), 99.5) for g in avail), default=1.0)
         for c, s in enumerate(SCHEMES):
             a = ax[r, c]
             a.set_xticks([])
@@ -157,19 +158,21 @@ def main(argv=None):
         def at(key, ts=(1, 2, 3, 5)):
             if key not in q:
                 return "–"
-            vals = []
-            for t in ts:
-                i = np.flatnonzero(np.abs(q["t"] - t) < 1e-9)
-                vals.append(f"{q[key][i[0]] / q[key][0]:.4f}" if i.size else "–")
-            return ", ".join(vals)
+            # rows are every series_every steps: interpolate linearly in t
+            return ", ".join(f"{np.interp(t, q['t'], q[key]) / q[key][0]:.4f}"
+                             if t <= q["t"][-1] else "–" for t in ts)
 
         g = pg.get((s, Re))
+        # steps shortened to land on a snapshot or t_end say nothing about the dt rule
+        free = np.array(["snapshot" not in n and "t_end" not in n for n in q["dt_limit"]])
+        free[0] = False
+        q = {**q, "dt": np.where(free, q["dt"], np.nan)}
         lines.append(
             f"| {s} | {Re:.0e} | {q['t'][-1]:.3f} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f}"
-            f" | {q['dt'][1:].min():.2e} … {q['dt'][1:].max():.2e} | {lims} | {at('E_K')} | "
+            f" | {np.nanmin(q['dt']):.2e} … {np.nanmax(q['dt']):.2e} | {lims} | {at('E_K')} | "
             f"{at('enstrophy')} | {noise_share(g, L_dx):.4f} |" if g is not None else
             f"| {s} | {Re:.0e} | {q['t'][-1]:.3f} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f}"
-            f" | {q['dt'][1:].min():.2e} … {q['dt'][1:].max():.2e} | {lims} | {at('E_K')} | "
+            f" | {np.nanmin(q['dt']):.2e} … {np.nanmax(q['dt']):.2e} | {lims} | {at('E_K')} | "
             f"{at('enstrophy')} | – |")
     (HERE / f"results_Ldx{L_dx}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

@@ -1,12 +1,14 @@
-"""Taylor-Green vortex (n = 2 cells, Re = 100) with delta_sph against the exact decay.
+"""Taylor-Green vortex (n = 2 cells, Re = 100) against the exact decay, any scheme.
 
 Usage (from the repository root, after `pip install -e .`):
 
     python validation/taylor_green/run_tg.py                 # L/dx = 100 and 200, to tU/L = 2
     python validation/taylor_green/run_tg.py --res 50 100    # other resolutions
+    python validation/taylor_green/run_tg.py --scheme sps    # any scheme
+    python validation/taylor_green/run_tg.py --table         # results_all.md from data/
 
-Writes, next to this script: data/tg_<scheme>_<res>.csv (the run's time series), results.md
-(table of errors) and tg_decay.png (max|u| and E_K against the exact solution).
+Writes, next to this script: data/tg_<scheme>_<res>.csv (the run's time series),
+results_<scheme>.md (table of errors) and tg_decay_<scheme>.png (max|u| and E_K against the exact solution).
 Metrics (as PySPH's taylor_green example): L_inf(t) = |max|u| - U e^{bt}| / (U e^{bt}),
 b = -8 pi^2 / Re; kinetic-energy error (E_K - E_exact) / E_exact.
 Run time: about 1 min (L/dx = 100) and 6 min (L/dx = 200) on 2 cores.
@@ -25,13 +27,15 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 
 
-def run(scheme: str, res: int, t_end: float, Re: float, work: Path) -> tuple[dict, float]:
+def run(scheme: str, res: int, t_end: float, Re: float, work: Path,
+        threads: int = 0) -> tuple[dict, float]:
     from lesph.runconfig import resolve
     from lesph.simulation import start
     params = resolve({"case": "taylor_green", "scheme": scheme,
                       "taylor_green": {"cells": 2, "Re": Re, "L_dx": res},
                       "time": {"t_end": t_end},
-                      "output": {"snapshot_every": 0.5, "checkpoint_every": 0.0}})
+                      "output": {"snapshot_every": 0.5, "checkpoint_every": 0.0},
+                      "numerics": {"threads": threads}})
     d = work / f"tg_{scheme}_{res}"
     shutil.rmtree(d, ignore_errors=True)
     t0 = time.perf_counter()
@@ -52,7 +56,12 @@ def main():
     ap.add_argument("--t-end", type=float, default=2.0)
     ap.add_argument("--Re", type=float, default=100.0)
     ap.add_argument("--work", default="runs/validation")
+    ap.add_argument("--threads", type=int, default=0, help="0 = all cores")
+    ap.add_argument("--table", action="store_true",
+                    help="only write results_all.md from the data/ of earlier runs")
     a = ap.parse_args()
+    if a.table:
+        return summary(a.Re)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -63,7 +72,7 @@ def main():
     ax[0].plot(tt, np.exp(b * tt), "k-", label="exact")
     ax[1].plot(tt, np.exp(2 * b * tt), "k-", label="exact")
     for res in a.res:
-        d, wall = run(a.scheme, res, a.t_end, a.Re, Path(a.work))
+        d, wall = run(a.scheme, res, a.t_end, a.Re, Path(a.work), a.threads)
         t = d["t"]
         umax_ex = np.exp(b * t)
         linf = np.abs(d["u_max"] - umax_ex) / umax_ex
@@ -91,6 +100,37 @@ def main():
                      f"{r[6]:.2%} | {r[7]:.4f} | {r[8]:.0f} |")
     text = "\n".join(lines) + "\n"
     (HERE / f"results_{a.scheme}.md").write_text(text)
+    print(text)
+
+
+SCHEMES = ["delta_sph", "ql_delta_les", "delta_les", "sps"]
+
+
+def summary(Re: float) -> None:
+    """One table of every scheme and resolution found in data/ (the runs' own time series)."""
+    import csv
+    b = -8 * math.pi ** 2 / Re
+    lines = [f"# Taylor-Green, n = 2 cells, Re = {Re:g}: all schemes", "",
+             "From `data/tg_<scheme>_<L/dx>.csv`, written by `run_tg.py --scheme S`; "
+             "table by `run_tg.py --table`.", "",
+             "| scheme | L/dx | steps | L_inf max|u| at t_end | max over t | E_K error at t_end | "
+             "max over t | rho range at t_end | wall (s) |", "|---|---|---|---|---|---|---|---|---|"]
+    for scheme in SCHEMES:
+        for f in sorted((HERE / "data").glob(f"tg_{scheme}_*.csv"),
+                        key=lambda p: int(p.stem.rsplit("_", 1)[1])):
+            rows = list(csv.DictReader(open(f)))
+            t = np.array([float(r["t"]) for r in rows])
+            um = np.array([float(r["u_max"]) for r in rows])
+            ek = np.array([float(r["E_K"]) for r in rows])
+            linf = np.abs(um - np.exp(b * t)) / np.exp(b * t)
+            eke = (ek - 0.25 * np.exp(2 * b * t)) / (0.25 * np.exp(2 * b * t))
+            r = rows[-1]
+            lines.append(f"| {scheme} | {f.stem.rsplit('_', 1)[1]} | {r['step']} | {linf[-1]:.2%} |"
+                         f" {linf.max():.2%} | {eke[-1]:+.2%} | {np.abs(eke).max():.2%} | "
+                         f"{float(r['rho_max']) - float(r['rho_min']):.4f} | "
+                         f"{float(r['wall_s']):.0f} |")
+    text = "\n".join(lines) + "\n"
+    (HERE / "results_all.md").write_text(text)
     print(text)
 
 
