@@ -145,8 +145,8 @@ def main(argv=None):
     # -- table
     lines = [f"# Decaying turbulence, L/Δx = {L_dx} (N = {L_dx ** 2})", "",
              "| scheme | Re | t reached | steps | wall (s) | dt min … max | binding limit (share "
-             "of steps) | E_K/E_K(0) at t = 1, 2, 3, 5 | Z/Z(0) at t = 1, 2, 3, 5 | p noise "
-             "share at t = 3 |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "of steps) | E_K/E_K(0) at t = 1, 2, 3, 5 | Z/Z(0) at t = 1, 2, 3, 5 | p' rms at t = 3 "
+             "| p noise share at t = 3 |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (s, Re), q in sorted(ser.items(), key=lambda kv: (kv[0][1], SCHEMES.index(kv[0][0]))):
         lim = {}
         for name in q["dt_limit"][1:]:
@@ -170,10 +170,11 @@ def main(argv=None):
         lines.append(
             f"| {s} | {Re:.0e} | {q['t'][-1]:.3f} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f}"
             f" | {np.nanmin(q['dt']):.2e} … {np.nanmax(q['dt']):.2e} | {lims} | {at('E_K')} | "
-            f"{at('enstrophy')} | {noise_share(g, L_dx):.4f} |" if g is not None else
+            f"{at('enstrophy')} | {np.std(g):.4f} | {noise_share(g, L_dx):.4f} |" if g is not None
+            else
             f"| {s} | {Re:.0e} | {q['t'][-1]:.3f} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f}"
             f" | {np.nanmin(q['dt']):.2e} … {np.nanmax(q['dt']):.2e} | {lims} | {at('E_K')} | "
-            f"{at('enstrophy')} | – |")
+            f"{at('enstrophy')} | – | – |")
     (HERE / f"results_Ldx{L_dx}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

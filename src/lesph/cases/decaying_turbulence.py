@@ -6,7 +6,8 @@ rho = rho0 + p/c0^2, k0 = 8 pi / L, sampled at positions packed from a random st
 (:mod:`lesph.packing`, cached per (L/dx, seed)); the residual disorder of the packing is the only
 perturbation of the array and triggers the transition.  m_i = rho_i(0) L^2 / N.
 Snapshots every 0.5 L/U land exactly on tU/L = 1, 2, 3, 5.  Default scheme ql_delta_les.
-Expected cost: L/dx = 150 (22 500 particles), Re = 1e4, to tU/L = 5, is a few minutes on 2 cores.
+Expected cost: L/dx = 150 (22 500 particles), to tU/L = 5, about 2 800 steps: 7 min (ql_delta_les)
+and 4 min (delta_les, sps) with 2 threads on an idle 2-core machine (benchmarks/README.md).
 """
 
 from __future__ import annotations
