@@ -124,8 +124,10 @@ def main(argv=None):
     fig, ax = plt.subplots(2, 3, figsize=(13, 8.4), squeeze=False)
     for r, Re in enumerate(RES):
         avail = [pg[(s, Re)] for s in SCHEMES if pg.get((s, Re)) is not None]
-        # one scale per row, from the 99.5th percentile so single noisy nodes do not wash it out
-        vmax = max((np.nanpercentile(np.abs(g - g.mean()), 99.5) for g in avail), default=1.0)
+        # one scale per row: the median over schemes of the 99.5th percentile of |p'|, so that
+        # one very noisy field saturates instead of washing the others out
+        vmax = float(np.median([np.nanpercentile(np.abs(g - g.mean()), 99.5) for g in avail])) \
+            if avail else 1.0
         for c, s in enumerate(SCHEMES):
             a = ax[r, c]
             a.set_xticks([])
@@ -136,8 +138,9 @@ def main(argv=None):
                 continue
             im = a.imshow((g - g.mean()).T, origin="lower", extent=(0, 1, 0, 1), cmap="RdBu_r",
                           vmin=-vmax, vmax=vmax)
-            a.set_title(f"{LABEL[s]}, Re = {Re:.0e}\nnoise share {noise_share(g, L_dx):.3f}")
-        fig.colorbar(im, ax=ax[r].tolist(), shrink=0.8, label="(p − ⟨p⟩)/(ρ0 U²)")
+            a.set_title(f"{LABEL[s]}, Re = {Re:.0e}\nnoise share {noise_share(g, L_dx):.2g}")
+        fig.colorbar(im, ax=ax[r].tolist(), shrink=0.8, extend="both",
+                     label="(p − ⟨p⟩)/(ρ0 U²)")
     fig.suptitle(f"Pressure at tU/L = 3, L/Δx = {L_dx} (MLS to the {L_dx}² grid)")
     fig.savefig(HERE / f"pressure_t3_Ldx{L_dx}.png", dpi=110)
     plt.close(fig)
