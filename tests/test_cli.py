@@ -23,7 +23,9 @@ import pytest
 from lesph import io as lio
 
 TIMEOUT = 300
-TINY = ["--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.01", "--quiet"]
+# C_a pinned: the tests count on two steps to t_end = 0.01 at L/dx = 20
+TINY = ["--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.01", "--set", "time.cfl_acoustic=1.0",
+        "--quiet"]
 EXIT_USAGE, EXIT_BLOWUP, EXIT_KILLED = 2, 3, 86
 
 

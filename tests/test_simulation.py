@@ -9,7 +9,8 @@ from lesph.simulation import Simulation, restart, start
 
 def tg_params(**over):
     raw = {"taylor_green": {"L_dx": 24, "perturb": 0.2, "Re": 100.0},
-           "time": {"t_end": 10.0},
+           # C_a pinned: the schedule tests count steps of the C_a = 1 rule
+           "time": {"t_end": 10.0, "cfl_acoustic": 1.0},
            "output": {"snapshot_every": 0.0, "checkpoint_every": 0.0}}
     for k, v in over.items():
         sec, key = k.split("__")
