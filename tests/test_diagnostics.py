@@ -1,5 +1,4 @@
 import numpy as np
-import pytest
 
 from lesph import diagnostics
 from lesph.neighbours import NeighbourList
