@@ -75,12 +75,23 @@ def test_divergence_correction_momentum_error_is_reported_not_zero():
     assert "divergence_correction" not in QLDeltaLES(defaults(QLDeltaLES), setup).default_terms()
 
 
+@pytest.fixture(scope="module")
+def packed30():
+    from lesph.packing import pack
+    return pack(30, dim=2, seed=4).x
+
+
 @pytest.mark.parametrize("cls", [QLDeltaLES, DeltaLES])
-def test_closures_on_linear_shear(cls):
+@pytest.mark.parametrize("positions", ["disordered", "packed"])
+def test_closures_on_linear_shear(cls, positions, packed30):
     """u = (gamma y, 0): ||D|| = |gamma| to round-off with the renormalised gradient, and
-    nu^T, nu^delta equal (C ell)^2 |gamma|.  Box periodic in x only, so the shear is exact."""
+    nu^T, nu^delta equal (C ell)^2 |gamma|, on a disordered lattice and on packed particles.
+    Box periodic in x only, so the shear is exact (the support is cut at y = 0 and 1, which
+    the renormalisation absorbs)."""
     box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
     setup, nl, x, u, rho, m = random_state(2, 30, 7, box=box)
+    if positions == "packed":
+        x = packed30.copy()
     x[1] = np.clip(x[1], 0.0, np.nextafter(1.0, 0.0))
     nl.build(x)
     gamma = -2.5

@@ -53,6 +53,34 @@ def test_stress_on_linear_shear():
     assert A[0] == pytest.approx(iso, rel=2e-3) and A[3] == pytest.approx(iso, rel=2e-3)
 
 
+def test_stress_on_linear_shear_packed_particles():
+    """The same shear on packed particles (L/dx = 30): the plain SPS gradient is not
+    renormalised, so it is exact only to the particle disorder; measured max errors 0.49 % in
+    |S| and nu_t, 0.97 % in tau_xy, 1.5 % in tau_xx (bounds 1 %, 2 %, 3 %)."""
+    from lesph.packing import pack
+    x = pack(30, dim=2, seed=4).x.copy()
+    dx = 1.0 / 30
+    box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
+    x[1] = np.clip(x[1], 0.0, np.nextafter(1.0, 0.0))
+    setup = Setup(dim=2, box=box, dx=dx, h=2 * dx, rho0=1.0, c0=10.0, nu=0.01, U=1.0)
+    nl = NeighbourList(box, 4 * dx, 0.0)
+    nl.build(x)
+    gamma = 3.0
+    u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
+    rho = np.full(x.shape[1], 1.02)
+    sch = SPS(PARAMS, setup)
+    sch.rhs(x, u, rho, rho * dx * dx, nl)
+    inner = (x[1] > 4 * dx) & (x[1] < 1 - 4 * dx)
+    Delta = dx / math.sqrt(2)
+    nu_t = (0.12 * Delta) ** 2 * gamma
+    A = sch.last.A[:, inner] * rho[inner]
+    iso = -(2.0 / 3.0) * 0.0066 * Delta ** 2 * gamma ** 2
+    assert np.abs(sch.last.S_norm[inner] / gamma - 1).max() < 0.01
+    assert np.abs(sch.last.nu_t[inner] / nu_t - 1).max() < 0.01
+    assert np.abs(A[1] / (nu_t * gamma) - 1).max() < 0.02
+    assert np.abs(A[0] / iso - 1).max() < 0.03 and np.abs(A[3] / iso - 1).max() < 0.03
+
+
 def test_shepard_filter():
     """On a uniform periodic lattice summation density returns rho0 to 1e-12; on noisy
     densities the filter reduces the noise."""
