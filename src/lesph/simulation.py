@@ -214,8 +214,8 @@ class Simulation:
         if not self.nlist.valid(st.x):
             self._rebuild()
         s = self.summary()
-        Z = diagnostics.enstrophy(diagnostics.vorticity(st.x, st.u, st.m / st.rho, self.nlist,
-                                                        self.setup.h), st.m / st.rho)
+        V = st.m / st.rho
+        Z = diagnostics.enstrophy(diagnostics.vorticity(st.x, st.u, V, self.nlist, self.setup.h), V)
         row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"], Z]
         row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
         row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"], self.nlist.builds,

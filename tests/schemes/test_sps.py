@@ -26,30 +26,36 @@ def test_momentum_conserved_per_term(terms, dim, n, seed):
     assert np.abs(f.sum(axis=1)).max() <= 1e-13 * scale
 
 
+def shear_response(x, dx, gamma=3.0):
+    """SPS on u = (gamma y, 0) at positions x in a box periodic in x only; returns, on particles
+    away from the faces, (|S|, nu_t, tau/rho components) and their analytic values
+    (gamma, nu_t, tau_xy/rho, tau_xx/rho)."""
+    box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
+    setup = Setup(dim=2, box=box, dx=dx, h=2 * dx, rho0=1.0, c0=10.0, nu=0.01, U=1.0)
+    nl = NeighbourList(box, 4 * dx, 0.0)
+    nl.build(x)
+    u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
+    rho = np.full(x.shape[1], 1.02)
+    sch = SPS(PARAMS, setup)
+    sch.rhs(x, u, rho, rho * dx * dx, nl)
+    inner = (x[1] > 4 * dx) & (x[1] < 1 - 4 * dx)
+    Delta = dx / math.sqrt(2)
+    nu_t = (0.12 * Delta) ** 2 * gamma
+    A = sch.last.A[:, inner] * rho[inner]               # stored tau/rho^2 -> tau/rho
+    iso = -(2.0 / 3.0) * 0.0066 * Delta ** 2 * gamma ** 2
+    return (sch.last.S_norm[inner], sch.last.nu_t[inner], A), (gamma, nu_t, nu_t * gamma, iso)
+
+
 def test_stress_on_linear_shear():
     """u = (gamma y, 0): S_xy = gamma/2, |S| = |gamma|, tr S = 0, so
     tau_xy/rho = nu_t gamma, tau_xx/rho = tau_yy/rho = -(2/3) C_I Delta^2 gamma^2,
     nu_t = (C_s Delta)^2 |gamma|, Delta = dx/sqrt(2).  Plain (unrenormalised) gradient: exact to
     the lattice moment B = 0.9992 I, i.e. 1e-3, on particles away from the non-periodic faces."""
     x, dx = lattice(32)
-    box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
-    setup = Setup(dim=2, box=box, dx=dx, h=2 * dx, rho0=1.0, c0=10.0, nu=0.01, U=1.0)
-    nl = NeighbourList(box, 4 * dx, 0.0)
-    nl.build(x)
-    gamma = 3.0
-    u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
-    rho = np.full(x.shape[1], 1.02)
-    m = rho * dx * dx
-    sch = SPS(PARAMS, setup)
-    sch.rhs(x, u, rho, m, nl)
-    inner = (x[1] > 4 * dx) & (x[1] < 1 - 4 * dx)
-    Delta = dx / math.sqrt(2)
-    nu_t = (0.12 * Delta) ** 2 * gamma
-    A = sch.last.A[:, inner] * rho[inner]               # stored tau/rho^2 -> tau/rho
-    iso = -(2.0 / 3.0) * 0.0066 * Delta ** 2 * gamma ** 2
-    assert sch.last.S_norm[inner] == pytest.approx(gamma, rel=1e-3)
-    assert sch.last.nu_t[inner] == pytest.approx(nu_t, rel=1e-3)
-    assert A[1] == pytest.approx(nu_t * gamma, rel=2e-3) and np.allclose(A[1], A[2])
+    (S, nu, A), (gamma, nu_t, txy, iso) = shear_response(x, dx)
+    assert S == pytest.approx(gamma, rel=1e-3)
+    assert nu == pytest.approx(nu_t, rel=1e-3)
+    assert A[1] == pytest.approx(txy, rel=2e-3) and np.allclose(A[1], A[2])
     assert A[0] == pytest.approx(iso, rel=2e-3) and A[3] == pytest.approx(iso, rel=2e-3)
 
 
@@ -59,25 +65,11 @@ def test_stress_on_linear_shear_packed_particles():
     |S| and nu_t, 0.97 % in tau_xy, 1.5 % in tau_xx (bounds 1 %, 2 %, 3 %)."""
     from lesph.packing import pack
     x = pack(30, dim=2, seed=4).x.copy()
-    dx = 1.0 / 30
-    box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
     x[1] = np.clip(x[1], 0.0, np.nextafter(1.0, 0.0))
-    setup = Setup(dim=2, box=box, dx=dx, h=2 * dx, rho0=1.0, c0=10.0, nu=0.01, U=1.0)
-    nl = NeighbourList(box, 4 * dx, 0.0)
-    nl.build(x)
-    gamma = 3.0
-    u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
-    rho = np.full(x.shape[1], 1.02)
-    sch = SPS(PARAMS, setup)
-    sch.rhs(x, u, rho, rho * dx * dx, nl)
-    inner = (x[1] > 4 * dx) & (x[1] < 1 - 4 * dx)
-    Delta = dx / math.sqrt(2)
-    nu_t = (0.12 * Delta) ** 2 * gamma
-    A = sch.last.A[:, inner] * rho[inner]
-    iso = -(2.0 / 3.0) * 0.0066 * Delta ** 2 * gamma ** 2
-    assert np.abs(sch.last.S_norm[inner] / gamma - 1).max() < 0.01
-    assert np.abs(sch.last.nu_t[inner] / nu_t - 1).max() < 0.01
-    assert np.abs(A[1] / (nu_t * gamma) - 1).max() < 0.02
+    (S, nu, A), (gamma, nu_t, txy, iso) = shear_response(x, 1.0 / 30)
+    assert np.abs(S / gamma - 1).max() < 0.01
+    assert np.abs(nu / nu_t - 1).max() < 0.01
+    assert np.abs(A[1] / txy - 1).max() < 0.02
     assert np.abs(A[0] / iso - 1).max() < 0.03 and np.abs(A[3] / iso - 1).max() < 0.03
 
 

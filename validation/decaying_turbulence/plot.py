@@ -31,14 +31,9 @@ from lesph.domain import Box
 from lesph.mls import mls_to_grid
 from lesph.spectra import variance_share_above
 
-HERE = Path(__file__).resolve().parent
-SCHEMES = ["ql_delta_les", "delta_les", "sps"]
+from run import HERE, RES, SCHEMES, run_dir
+
 LABEL = {"ql_delta_les": "QL-δ-LES-SPH", "delta_les": "δ-LES-SPH", "sps": "SPS (D&R 2006)"}
-RES = [1e4, 1e6]
-
-
-def run_dir(scheme, Re, L_dx):
-    return HERE / "runs" / f"{scheme}_Re{Re:g}_Ldx{L_dx}"
 
 
 def series(d: Path) -> dict[str, np.ndarray]:
@@ -48,6 +43,14 @@ def series(d: Path) -> dict[str, np.ndarray]:
     return out
 
 
+def rule_steps(q: dict) -> np.ndarray:
+    """Mask of the steps whose dt is the rule's: not the initial row, not a step shortened to
+    land on a snapshot time or t_end."""
+    free = np.array(["snapshot" not in n and "t_end" not in n for n in q["dt_limit"]])
+    free[0] = False
+    return free
+
+
 def snapshot_at(d: Path, t: float):
     for time, rel in io.PVDIndex(d / "particles.pvd").entries:
         if abs(time - t) < 1e-9:
@@ -55,14 +58,16 @@ def snapshot_at(d: Path, t: float):
     return None
 
 
-def pressure_grid(d: Path, t: float, L_dx: int):
+def grid_field(d: Path, t: float, L_dx: int, name: str):
+    """Field ``name`` of the snapshot at time t, MLS-interpolated to the L_dx^2 periodic grid of
+    the unit box (R = 4 dx); None when the run has no snapshot at t.  Vectors: x, y components."""
     snap = snapshot_at(d, t)
     if snap is None:
         return None
     x, f = snap
-    dx = 1.0 / L_dx
+    v = f[name][:2] if f[name].ndim == 2 else f[name]
     box = Box((0.0, 0.0), (1.0, 1.0), (True, True))
-    return mls_to_grid(x[:2], f["V"], f["p"], box, L_dx, 4 * dx)
+    return mls_to_grid(x[:2], f["V"], v, box, L_dx, 4.0 / L_dx)
 
 
 def noise_share(pg: np.ndarray, L_dx: int) -> float:
@@ -97,8 +102,7 @@ def main(argv=None):
             ax[0, c].plot(q["t"], q["E_K"] / q["E_K"][0], label=LABEL[s])
             if "enstrophy" in q:
                 ax[1, c].plot(q["t"], q["enstrophy"] / q["enstrophy"][0], label=LABEL[s])
-            free = np.array(["snapshot" not in n and "t_end" not in n for n in q["dt_limit"]])
-            free[0] = False    # steps shortened to land on output times are left out
+            free = rule_steps(q)
             ax[2, c].semilogy(q["t"][free], q["dt"][free], lw=0.7, label=LABEL[s])
         ax[0, c].set_title(f"Re = {Re:.0e}, L/Δx = {L_dx}")
         ax[0, c].set_ylabel("E_K / E_K(0)")
@@ -120,7 +124,7 @@ def main(argv=None):
                 w.writerow([repr(float(q[k][i])) for k in cols] + [q["dt_limit"][i]])
 
     # -- pressure at tU/L = 3
-    pg = {k: pressure_grid(d, 3.0, L_dx) for k, d in runs.items()}
+    pg = {k: grid_field(d, 3.0, L_dx, "p") for k, d in runs.items()}
     fig, ax = plt.subplots(2, 3, figsize=(13, 8.4), squeeze=False)
     for r, Re in enumerate(RES):
         avail = [pg[(s, Re)] for s in SCHEMES if pg.get((s, Re)) is not None]
@@ -166,18 +170,12 @@ def main(argv=None):
                              if t <= q["t"][-1] else "–" for t in ts)
 
         g = pg.get((s, Re))
-        # steps shortened to land on a snapshot or t_end say nothing about the dt rule
-        free = np.array(["snapshot" not in n and "t_end" not in n for n in q["dt_limit"]])
-        free[0] = False
-        q = {**q, "dt": np.where(free, q["dt"], np.nan)}
+        dt = q["dt"][rule_steps(q)]
+        p_cols = f"{np.std(g):.4f} | {noise_share(g, L_dx):.4f}" if g is not None else "– | –"
         lines.append(
             f"| {s} | {Re:.0e} | {q['t'][-1]:.3f} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f}"
-            f" | {np.nanmin(q['dt']):.2e} … {np.nanmax(q['dt']):.2e} | {lims} | {at('E_K')} | "
-            f"{at('enstrophy')} | {np.std(g):.4f} | {noise_share(g, L_dx):.4f} |" if g is not None
-            else
-            f"| {s} | {Re:.0e} | {q['t'][-1]:.3f} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f}"
-            f" | {np.nanmin(q['dt']):.2e} … {np.nanmax(q['dt']):.2e} | {lims} | {at('E_K')} | "
-            f"{at('enstrophy')} | – | – |")
+            f" | {dt.min():.2e} … {dt.max():.2e} | {lims} | {at('E_K')} | "
+            f"{at('enstrophy')} | {p_cols} |")
     (HERE / f"results_Ldx{L_dx}.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 

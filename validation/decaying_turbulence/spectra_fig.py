@@ -19,24 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
-from lesph.domain import Box
-from lesph.mls import mls_to_grid
 from lesph.spectra import energy_spectrum, parseval_residual
 
-from plot import HERE, LABEL, RES, SCHEMES, run_dir, snapshot_at
+from plot import HERE, LABEL, RES, SCHEMES, grid_field, run_dir
 
 TIMES = [1.0, 2.0, 3.0, 5.0]
 N0 = 5.66
 
 
 def spectrum(d: Path, t: float, L_dx: int):
-    snap = snapshot_at(d, t)
-    if snap is None:
-        return None
-    x, f = snap
-    box = Box((0.0, 0.0), (1.0, 1.0), (True, True))
-    ug = mls_to_grid(x[:2], f["V"], f["velocity"][:2], box, L_dx, 4.0 / L_dx)
-    return energy_spectrum(ug), parseval_residual(ug)
+    ug = grid_field(d, t, L_dx, "velocity")
+    return None if ug is None else (energy_spectrum(ug), parseval_residual(ug))
 
 
 def main(argv=None):
