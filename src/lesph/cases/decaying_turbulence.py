@@ -22,14 +22,12 @@ from . import taylor_green
 NAME = "decaying_turbulence"
 DOC = "8x8 Taylor-Green array on packed particles (2D decaying turbulence, Headway §3)"
 
+# the physical parameters are the Taylor-Green case's (same meaning, bounds and checks); only
+# the defaults of Re and L/dx and the meaning of the seed differ
 PARAMS = {
     "Re": Param(float, 1e4, "Reynolds number U L / nu", lo=0.0, lo_open=True),
     "L_dx": Param(int, 150, "resolution L / dx (sqrt of the particle number)", lo=1, hi=20000),
-    "L": Param(float, 1.0, "box side L (m)", lo=1e-6, hi=1e6),
-    "U": Param(float, 1.0, "velocity amplitude U (m/s)", lo=1e-6, hi=1e6),
-    "rho0": Param(float, 1.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
-    "Ma": Param(float, 0.1, "Mach number U / c0", lo=0.0, lo_open=True),
-    "allow_high_mach": Param(bool, False, "allow Ma > 0.1 (density variations > ~1 %)"),
+    **{k: taylor_green.PARAMS[k] for k in ("L", "U", "rho0", "Ma", "allow_high_mach")},
     "seed": Param(int, 1, "random seed of the packing start", lo=0),
 }
 
