@@ -559,3 +559,16 @@ def test_killed_while_writing_second_checkpoint_then_restart(tmp_path):
     _, attrs = lio.read_checkpoint(run / "checkpoints" / f"ckpt_{ckpt_steps(run)[-1]:08d}.h5")
     assert attrs["t"] == 0.03 and attrs["step"] == steps[-1]
     check_whole(run)
+
+
+def test_cases_lists_every_case_and_scheme_as_toml(tmp_path):
+    """`lesph cases` prints every case's, scheme's and section's parameters with their defaults
+    as a valid TOML document (comment lines name the defaults a case sets, e.g. its scheme)."""
+    from lesph.cases import CASES
+    from lesph.schemes import SCHEMES
+    r = run_cli(["cases"], tmp_path)
+    assert r.returncode == 0, describe(r)
+    doc = tomllib.loads(r.stdout)
+    for name, c in {**CASES, **SCHEMES}.items():
+        assert doc[name] == {k: p.default for k, p in c.PARAMS.items()}, name
+    assert '#   sets scheme = "ql_delta_les" unless given' in r.stdout

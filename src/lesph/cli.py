@@ -128,8 +128,10 @@ def cmd_cases(args) -> int:
     for name, c in CASES.items():
         print(f"# case {name}: {c.DOC}")
         for sec, vals in getattr(c, "DEFAULTS", {}).items():
-            for k, v in vals.items():
-                print(f"#   sets {sec}.{k} = {format_value(v)} unless given")
+            # a top-level default (the scheme) or a section of defaults
+            for k, v in (vals.items() if isinstance(vals, dict) else [(None, vals)]):
+                key = sec if k is None else f"{sec}.{k}"
+                print(f"#   sets {key} = {format_value(v)} unless given")
         show(name, c.PARAMS)
     for name, s in SCHEMES.items():
         print(f"# scheme {name}")
