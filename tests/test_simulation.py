@@ -13,6 +13,9 @@ def tg_params(**over):
            "time": {"t_end": 10.0, "cfl_acoustic": 1.0},
            "output": {"snapshot_every": 0.0, "checkpoint_every": 0.0}}
     for k, v in over.items():
+        if "__" not in k:          # a top-level key (scheme)
+            raw[k] = v
+            continue
         sec, key = k.split("__")
         raw.setdefault(sec, {})[key] = v
     return resolve(raw)
@@ -56,6 +59,12 @@ def test_restart_bitwise(tmp_path, skin):
         assert np.array_equal(a[k], b[k]), k
     # the restarted run continued the time series instead of starting a new one
     assert [r[1] for r in two.series] == list(range(0, 2 * n + 1))
+    # and the energy budget (checkpointed work integrals) continued bitwise too
+    assert np.array_equal(one.work, two.work)
+    cols = one.series_columns()
+    for c in ("Q_nu", "Q_p", "E_residual"):
+        k = cols.index(c)
+        assert one.series[-1][k] == two.series[-1][k], c
 
 
 def test_thread_count_bitwise():
@@ -135,3 +144,29 @@ def test_stepping_by_hand_passes_snapshot_times():
     while sim.t < 0.03 and sim.step_count < 100:
         sim.step()
     assert sim.t >= 0.03 and sim.step_count < 100
+
+
+@pytest.mark.parametrize("scheme", ["ql_delta_les", "sps"])
+def test_energy_budget_in_time_series(scheme):
+    """The run's time series carries the heats; E_K + E_C + sum Q closes on E(0) to far below
+    the energy dissipated (RK4 error only); with the budget off the columns are NaN and the
+    solution agrees to round-off (the budget sums are side computations)."""
+    from lesph import budget
+    sims = []
+    for on in (True, False):
+        sim = Simulation(tg_params(time__max_steps=40, numerics__energy_budget=on,
+                                   scheme=scheme))
+        sim.initialise()
+        sim.run(progress=False)
+        sims.append(sim)
+    cols = sims[0].series_columns()
+    row = dict(zip(cols, sims[0].series[-1]))
+    dissipated = row["Q_nu"] + row["Q_T"] + row["Q_delta"]
+    assert dissipated > 0.1 * row["E_K"]
+    assert abs(row["E_residual"]) < 1e-3 * dissipated
+    first = dict(zip(cols, sims[0].series[0]))
+    assert all(first[q] == 0.0 for q in budget.HEATS) and first["E_residual"] == 0.0
+    off = dict(zip(cols, sims[1].series[-1]))
+    assert all(np.isnan(off[q]) for q in budget.HEATS + ("E_residual",))
+    a, b = state_of(sims[0]), state_of(sims[1])
+    assert np.abs(a["u"] - b["u"]).max() < 1e-10

@@ -103,6 +103,10 @@ NUMERICS = {
                             "every right-hand side)", lo=0.0, hi=4.0),
     "rho_band": Param(float, 0.2, "blow-up if |rho/rho0 - 1| exceeds this", lo=0.0,
                       lo_open=True, hi=1.0),
+    # on by default: the heats Q_nu, Q_T, Q_delta are part of what the study reports; off saves
+    # the ~10-20 % that the per-term sums add to the momentum/continuity pass
+    "energy_budget": Param(bool, True, "integrate the power of every term into the heats Q_* "
+                           "of the time series  [spec §9.1]"),
 }
 
 SECTIONS = {"time": TIME, "output": OUTPUT, "numerics": NUMERICS}

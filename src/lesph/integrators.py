@@ -40,9 +40,13 @@ class RungeKutta:
         copied at once, so a scheme may hand back its own work arrays.  ``first_rates`` reuses
         a first-stage evaluation the caller already has (it needs it for the time step).
         Stage states and stage rates live in buffers kept between steps (no allocation per
-        stage).
+        stage).  If the rates carry term powers, ``self.power`` is sum_s b_s P_s afterwards, so
+        that dt * power integrates the budget with the method's own weights [spec §9.1]: the
+        budget is then exact for an augmented variable dQ/dt = P, and E - E(0) - Q is the
+        method's error (4th order for RK4).
         """
         ks, (xs, us, rs) = self._buffers(x, rho)
+        self.power = None
         for s in range(self.stages):
             if s == 0:
                 k = first_rates if first_rates is not None else rhs(x, u, rho, 0)
@@ -56,6 +60,10 @@ class RungeKutta:
             np.copyto(ks[s][0], k.dxdt)
             np.copyto(ks[s][1], k.dudt)
             np.copyto(ks[s][2], k.drhodt)
+            if k.power is not None:
+                # the quadrature of the budget: the step's weights applied to the stage powers
+                w = self.b[s] * k.power
+                self.power = w if self.power is None else self.power + w
         coefs = tuple(dt * b for b in self.b)
         xn, un, rn = np.empty_like(x), np.empty_like(u), np.empty_like(rho)
         _combine(xn, x, coefs, [k[0] for k in ks])

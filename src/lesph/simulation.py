@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, diagnostics, io
+from . import __version__, budget, diagnostics, io
 from .backends import cpu
 from .cases import CASES
 from .config import ConfigError, dumps_toml
@@ -89,6 +89,11 @@ class Simulation:
         self.case_params = params[params["case"]]
         self.setup = self.case.setup(self.case_params)
         self.scheme = SCHEMES[params["scheme"]](params[params["scheme"]], self.setup)
+        self.scheme.budget = bool(params["numerics"]["energy_budget"])
+        # int_0^t P_X dt per budget term, the Shepard-filter energy loss, and E_K + E_C at t=0
+        self.work = np.zeros(len(self.scheme.BUDGET_TERMS))
+        self.q_filter = 0.0
+        self.E0 = None
         num = params["numerics"]
         self.threads = cpu.set_threads(num["threads"])
         self.nlist = NeighbourList(self.setup.box, SUPPORT_Q * self.setup.h,
@@ -178,10 +183,18 @@ class Simulation:
             name += "," + label
         st.x, st.u, st.rho = self.integrator.step(st.x, st.u, st.rho, dt, self._stage_rhs,
                                                   self.setup.box.wrap, first_rates=k1)
+        if self.integrator.power is not None:
+            self.work += dt * self.integrator.power
         self.step_count += 1
         self.t = target if land else self.t + dt
         self.dt, self.dt_limit = dt, name
-        self.scheme.after_step(self)
+        if self.scheme.filters_now(self.step_count):
+            e = self.summary()
+            self.scheme.after_step(self)
+            e1 = self.summary()
+            self.q_filter += (e["E_K"] + e["E_C"]) - (e1["E_K"] + e1["E_C"])
+        else:
+            self.scheme.after_step(self)
         self._check_health()
         self.timers["step"] += time.perf_counter() - t0
 
@@ -206,7 +219,12 @@ class Simulation:
     def series_columns(self) -> list[str]:
         dims = "xyz"[: self.setup.dim]
         return SERIES_BASE + ["enstrophy"] + [f"P_{c}" for c in dims] + [
-            "sum_m_abs_u", "u_max", "rho_min", "rho_max", "neighbour_builds", "wall_s"]
+            "sum_m_abs_u", "u_max", "rho_min", "rho_max"] + list(budget.HEATS) + [
+            "E_residual", "neighbour_builds", "wall_s"]
+
+    def heats(self) -> dict[str, float]:
+        """Q_X = -int P_X dt of the budget groups so far (J) [spec §9.1]."""
+        return budget.heats(self.work, self.scheme.BUDGET_TERMS, self.q_filter)
 
     def record(self) -> None:
         st = self.state
@@ -214,12 +232,20 @@ class Simulation:
         if not self.nlist.valid(st.x):
             self._rebuild()
         s = self.summary()
+        if self.E0 is None:
+            self.E0 = s["E_K"] + s["E_C"]
         V = st.m / st.rho
         Z = diagnostics.enstrophy(diagnostics.vorticity(st.x, st.u, V, self.nlist, self.setup.h), V)
         row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"], Z]
         row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
-        row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"], self.nlist.builds,
-                self.wall()]
+        row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"]]
+        if self.scheme.budget:
+            Q = self.heats()
+            row += [Q[k] for k in budget.HEATS]
+            row += [budget.closure_residual(s["E_K"], s["E_C"], Q, self.E0)]
+        else:
+            row += [np.nan] * (len(budget.HEATS) + 1)
+        row += [self.nlist.builds, self.wall()]
         self.series.append(row)
 
     # ------------------------------------------------------------------ run directory
@@ -278,11 +304,12 @@ class Simulation:
         st = self.state
         path = self.run_dir / "checkpoints" / f"ckpt_{self.step_count:08d}.h5"
         arrays = {"x": st.x, "u": st.u, "rho": st.rho, "m": st.m, "id": st.id,
-                  "x_build": self.nlist.x_build}
+                  "x_build": self.nlist.x_build, "budget_work": self.work}
         attrs = {"t": self.t, "step": self.step_count, "dt": self.dt, "dt_limit": self.dt_limit,
                  "snapshot_index": self.snapshot_index, "neighbour_builds": self.nlist.builds,
                  "n_series": len(self.series), "wall_s": self.wall(), "params": self.params,
-                 "lesph": __version__}
+                 "lesph": __version__, "q_filter": self.q_filter,
+                 "E0": np.nan if self.E0 is None else self.E0}
         io.write_checkpoint(path, arrays, attrs)
         for old in self.checkpoint_paths()[: -self.op["checkpoint_keep"]]:
             if old != path:
@@ -304,6 +331,12 @@ class Simulation:
             builds = int(attrs["neighbour_builds"])
             n_series = int(attrs["n_series"])
             saved_params = attrs["params"]
+            work = arrays["budget_work"]
+            q_filter = float(attrs["q_filter"])
+            E0 = float(attrs["E0"])
+            if work.shape != self.work.shape:
+                raise ValueError(f"budget_work has shape {work.shape}, expected "
+                                 f"{self.work.shape}")
         except (KeyError, ValueError, TypeError) as e:
             raise io.CheckpointError(f"checkpoint {path} is incomplete: {e}") from None
         changed = changed_keys(saved_params, self.params)
@@ -314,6 +347,8 @@ class Simulation:
         if self.state.dim != self.setup.dim:
             raise io.CheckpointError(f"checkpoint {path} is {self.state.dim}D, run is "
                                      f"{self.setup.dim}D")
+        self.work, self.q_filter = work.copy(), q_filter
+        self.E0 = None if np.isnan(E0) else E0
         self._schedule()
         # rebuild the neighbour table exactly as it was (same positions, same cell order), so
         # that a restarted run is bitwise identical to an uninterrupted one

@@ -29,11 +29,14 @@ class Setup:
 
 @dataclass
 class Rates:
-    """Time derivatives of the integrated state: dx/dt (DIM, n), du/dt (DIM, n), drho/dt (n,)."""
+    """Time derivatives of the integrated state: dx/dt (DIM, n), du/dt (DIM, n), drho/dt (n,);
+    with the energy budget on, also ``power``: P_X of every term X of the scheme's BUDGET_TERMS
+    (W, summed over particles) [spec §9.1]."""
 
     dxdt: np.ndarray
     dudt: np.ndarray
     drhodt: np.ndarray
+    power: np.ndarray | None = None
 
 
 EOSIn = namedtuple("EOSIn", "rho m rho0 c0")
@@ -48,21 +51,37 @@ def eos_body(i, P, O):
 
 
 class Scheme:
-    """Base class: subclasses set ``name``, ``PARAMS``, ``TERMS`` and implement ``rhs``.
+    """Base class: subclasses set ``name``, ``PARAMS``, ``TERMS``, ``BUDGET_TERMS`` and
+    implement ``rhs``.
 
     Shared here: the equation of state, the check of a term selection, the time-step rule of
     spec §2.6 (acoustic, viscous with nu + max eddy viscosity, force, plus scheme limits) and
     the p, V snapshot fields.
+
+    Energy budget: with ``budget = True`` the right-hand side also returns the power of each
+    term in BUDGET_TERMS (the terms of TERMS, possibly split further), computed in the same
+    pair loop by the same term functions (:func:`lesph.physics.energy.term_power_i`).
     """
 
     name = ""
     PARAMS: dict = {}
     TERMS: tuple[str, ...] = ()
+    BUDGET_TERMS: tuple[str, ...] = ()
 
     def __init__(self, params: dict, setup: Setup):
         self.params = dict(params)
         self.setup = setup
         self._p = self._V = None
+        self.budget = False
+
+    def term_powers(self, pw) -> np.ndarray | None:
+        """P_X per budget term from the per-particle array pw (n, len(BUDGET_TERMS)), or None
+        when the budget is off.  A fixed-order sum: independent of the thread count."""
+        return pw.sum(axis=0) if self.budget else None
+
+    def filters_now(self, step: int) -> bool:
+        """Whether after_step will change the state at this step (outside the budget)."""
+        return False
 
     def rhs(self, x, u, rho, m, nlist, terms=None) -> Rates:  # pragma: no cover - abstract
         raise NotImplementedError

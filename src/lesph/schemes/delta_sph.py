@@ -23,23 +23,28 @@ from ..backends import cpu
 from ..config import Param
 from ..physics.continuity import velocity_divergence_ij
 from ..physics.density_diffusion import delta_sph_diffusion_ij, psi_dot_gradW_ij
+from ..physics.energy import term_power_i
 from ..physics.momentum import pi_ij, pressure_acceleration_ij, viscous_acceleration_ij
 from ..vec import vector_ops
 from .base import Rates, Scheme
 
 Pass2In = operators.inputs("Pass2In", "u rho p V gL rho0 c0 nu K delta", __name__)
-Pass2Out = namedtuple("Pass2Out", "drho du")
+Pass2Out = namedtuple("Pass2Out", "drho du pw")
+TERMS = ("continuity", "diffusion", "pressure", "viscous")
 
 
 @lru_cache(maxsize=None)
-def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True):
-    """Gather body for d rho_i/dt and du_i/dt; the flags prune terms at compile time."""
+def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True, BUDGET=False):
+    """Gather body for d rho_i/dt and du_i/dt; the flags prune terms at compile time.
+    BUDGET: also pw[i, q], the power of TERMS[q] on particle i [spec §9.1]."""
     v = vector_ops(DIM)
     load, tup, store, zero, disp, dot, scale, axpy = (
         v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
     F = kernels.wendland_c2_F
 
-    @cpu.body(f"DIM={DIM},terms={(CONTINUITY, DIFFUSION, PRESSURE, VISCOUS)}")
+    Q_CONT, Q_DIFF, Q_PRES, Q_VISC = range(len(TERMS))
+
+    @cpu.body(f"DIM={DIM},terms={(CONTINUITY, DIFFUSION, PRESSURE, VISCOUS)},budget={BUDGET}")
     def body(i, P, O):
         x, nbr, u, rho, p, V, gL = P.x, P.nbr, P.u, P.rho, P.p, P.V, P.gL
         L, per = tup(P.L), tup(P.per)
@@ -51,6 +56,7 @@ def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True
         p_i = p[i]
         drho = 0.0
         acc = zero()
+        e_cont = e_diff = k_pres = k_visc = 0.0      # budget sums (drho and u_i . a_i)
         for k in range(P.nnbr[i]):
             j = nbr[i, k]
             x_ji = disp(xi, load(x, j), L, per)
@@ -61,21 +67,42 @@ def pass2_body(DIM, CONTINUITY=True, DIFFUSION=True, PRESSURE=True, VISCOUS=True
             gradW = scale(-Fij, x_ji)          # grad_i W_ij = F x_ij, points towards j
             V_j = V[j]
             u_ji = axpy(-1.0, ui, load(u, j))
+            if BUDGET:
+                ug = dot(ui, gradW)
             if CONTINUITY:
-                drho += velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j)
+                d = velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j)
+                drho += d
+                if BUDGET:
+                    e_cont += d
             if DIFFUSION:
                 psi = psi_dot_gradW_ij(rho_i, rho[j], dot(gLi, x_ji), dot(load(gL, j), x_ji),
                                        r2, -Fij * r2)
-                drho += delta_sph_diffusion_ij(P.delta, h, P.c0, psi, V_j)
+                d = delta_sph_diffusion_ij(P.delta, h, P.c0, psi, V_j)
+                drho += d
+                if BUDGET:
+                    e_diff += d
             c = 0.0
             if PRESSURE:
-                c += pressure_acceleration_ij(p_i, p[j], rho_i, V_j)
+                cp = pressure_acceleration_ij(p_i, p[j], rho_i, V_j)
+                c += cp
+                if BUDGET:
+                    k_pres += cp * ug
             if VISCOUS:
-                c += viscous_acceleration_ij(P.nu, pi_ij(dot(u_ji, x_ji), r2), P.rho0, rho_i,
+                cv = viscous_acceleration_ij(P.nu, pi_ij(dot(u_ji, x_ji), r2), P.rho0, rho_i,
                                              P.K, V_j)
+                c += cv
+                if BUDGET:
+                    k_visc += cv * ug
             acc = axpy(c, gradW, acc)
         O.drho[i] = drho
         store(O.du, i, acc)
+        if BUDGET:
+            m_i = rho_i * V[i]
+            w_i = V[i] * p_i / rho_i
+            O.pw[i, Q_CONT] = term_power_i(m_i, 0.0, w_i, e_cont)
+            O.pw[i, Q_DIFF] = term_power_i(m_i, 0.0, w_i, e_diff)
+            O.pw[i, Q_PRES] = term_power_i(m_i, k_pres, w_i, 0.0)
+            O.pw[i, Q_VISC] = term_power_i(m_i, k_visc, w_i, 0.0)
 
     return body
 
@@ -85,7 +112,8 @@ class DeltaSPH(Scheme):
     PARAMS = {
         "delta": Param(float, 0.1, "delta-SPH diffusion coefficient delta [spec §4]", lo=0.0),
     }
-    TERMS = ("continuity", "diffusion", "pressure", "viscous")
+    TERMS = TERMS
+    BUDGET_TERMS = TERMS
 
     def __init__(self, params, setup):
         super().__init__(params, setup)
@@ -103,8 +131,9 @@ class DeltaSPH(Scheme):
             gL = gL.grad
         else:
             gL = np.zeros((dim, n))
-        out = Pass2Out(np.empty(n), np.empty((dim, n)))
-        body = pass2_body(dim, *(t in terms for t in self.TERMS))
+        out = Pass2Out(np.empty(n), np.empty((dim, n)),
+                       np.empty((n if self.budget else 0, len(TERMS))))
+        body = pass2_body(dim, *(t in terms for t in self.TERMS), BUDGET=self.budget)
         cpu.launch(body, n, Pass2In(*geo, u, rho, p, V, gL, s.rho0, s.c0, s.nu, self.K,
                                     float(self.params["delta"])), out)
-        return Rates(u, out.du, out.drho)
+        return Rates(u, out.du, out.drho, self.term_powers(out.pw))

@@ -9,7 +9,8 @@ pass 1 (per particle i, one loop over neighbours) accumulates
     S_i = sum_j [1 + R (W_ij/W(dx))^n] grad_i W_ij V_j   (if particles are shifted),
   then, still for particle i: L_i = B_i^-1, <grad rho>^L_i, G_i = (raw velocity gradient) L_i^T,
   ||D_i||, nu^T_i, nu^delta_i and du_i (eqs. 16, 20, 21, 23, 24);
-pass 2 sums the continuity and momentum terms of eq. (18).
+pass 2 sums the continuity and momentum terms of eq. (18) and, when asked (BUDGET), the power
+of every term in E_K + E_C (spec §9.1; the continuity term split into its u and du parts).
 
 Compile-time flags select the terms, so one factory gives the full RHS or any single term.
 """
@@ -25,6 +26,7 @@ from .. import kernels, operators
 from ..backends import cpu
 from ..physics.continuity import shifting_mass_flux_ij, velocity_divergence_ij
 from ..physics.density_diffusion import les_density_diffusion_ij, psi_dot_gradW_ij
+from ..physics.energy import term_power_i
 from ..physics.momentum import (pi_ij, pressure_acceleration_ij, shifting_divergence_correction_ij,
                                 shifting_momentum_ij, viscous_acceleration_ij)
 from ..physics.operators import gradient_weight_ij, renormalisation_weight_ij
@@ -39,10 +41,13 @@ Pass1In = operators.inputs("Pass1In", "u rho V C_S C_delta ell Ma c0 U_max R_pst
                            __name__)
 Pass1Out = namedtuple("Pass1Out", "gL D_norm nu_t nu_delta du")
 Pass2In = operators.inputs("Pass2In", "u du rho p V gL nu_t nu_delta rho0 nu K", __name__)
-Pass2Out = namedtuple("Pass2Out", "drho acc")
+Pass2Out = namedtuple("Pass2Out", "drho acc pw")
 
 PASS2_TERMS = ("continuity", "shifting_flux", "diffusion", "pressure", "viscous", "turbulent",
                "shifting_momentum", "divergence_correction")
+# columns of the per-particle power array pw: the terms, then the du part of the continuity
+# term (-rho_i sum_j du_ji . grad_i W_ij V_j), which "continuity" includes in the rates
+BUDGET_TERMS = PASS2_TERMS + ("continuity_shift",)
 
 
 @lru_cache(maxsize=None)
@@ -98,16 +103,20 @@ def pass1_body(DIM, SHIFTING, RENORMALISED_PSI):
 
 
 @lru_cache(maxsize=None)
-def pass2_body(DIM, TRANSPORT, flags):
-    """flags: booleans for PASS2_TERMS, in that order.  TRANSPORT: particles move with u + du."""
+def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
+    """flags: booleans for PASS2_TERMS, in that order.  TRANSPORT: particles move with u + du.
+    BUDGET: also write pw[i, q], the power of term BUDGET_TERMS[q] on particle i [spec §9.1]
+    (side sums only: the rates are computed exactly as without it)."""
     (CONTINUITY, SHIFT_FLUX, DIFFUSION, PRESSURE, VISCOUS, TURBULENT, SHIFT_MOMENTUM,
      DIV_CORRECTION) = flags
+    NB = len(BUDGET_TERMS)
+    (Q_CONT, Q_FLUX, Q_DIFF, Q_PRES, Q_VISC, Q_TURB, Q_SMOM, Q_DIVC, Q_CSHIFT) = range(NB)
     v = vector_ops(DIM)
     load, tup, store, zero, disp, dot, scale, axpy = (
         v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
     F = kernels.wendland_c2_F
 
-    @cpu.body(f"DIM={DIM},transport={TRANSPORT},terms={flags}")
+    @cpu.body(f"DIM={DIM},transport={TRANSPORT},terms={flags},budget={BUDGET}")
     def body(i, P, O):
         x, nbr, u, du, rho, p, V, gL = P.x, P.nbr, P.u, P.du, P.rho, P.p, P.V, P.gL
         nu_t, nu_delta = P.nu_t, P.nu_delta
@@ -122,6 +131,9 @@ def pass2_body(DIM, TRANSPORT, flags):
         drho = 0.0
         acc = zero()
         cu_i = 0.0               # coefficient of u_i collected from the du terms
+        # budget sums over j: d rho_i/dt of the density terms, u_i . a_i of the momentum terms
+        e_cont = e_cshift = e_flux = e_diff = 0.0
+        k_pres = k_visc = k_turb = k_smom = k_divc = 0.0
         for k in range(P.nnbr[i]):
             j = nbr[i, k]
             x_ji = disp(xi, load(x, j), L, per)
@@ -134,40 +146,79 @@ def pass2_body(DIM, TRANSPORT, flags):
             uj = load(u, j)
             u_ji = axpy(-1.0, ui, uj)
             duj = load(du, j) if TRANSPORT else zero()
+            if BUDGET:
+                ug = dot(ui, gradW)
             if CONTINUITY:
                 # transport velocity u + du   [Headway eq. 18, 1st term]
                 v_ji = axpy(1.0, axpy(-1.0, dui, duj), u_ji) if TRANSPORT else u_ji
-                drho += velocity_divergence_ij(rho_i, dot(v_ji, gradW), V_j)
+                d = velocity_divergence_ij(rho_i, dot(v_ji, gradW), V_j)
+                drho += d
+                if BUDGET:
+                    d_u = velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j) if TRANSPORT \
+                        else d
+                    e_cont += d_u
+                    e_cshift += d - d_u          # the du part (the term is linear in v_ji)
             if SHIFT_FLUX:
-                drho += shifting_mass_flux_ij(rho_i, rho[j], dot(dui, gradW), dot(duj, gradW),
-                                              V_j)
+                d = shifting_mass_flux_ij(rho_i, rho[j], dot(dui, gradW), dot(duj, gradW), V_j)
+                drho += d
+                if BUDGET:
+                    e_flux += d
             if DIFFUSION:
                 psi = psi_dot_gradW_ij(rho_i, rho[j], dot(gLi, x_ji), dot(load(gL, j), x_ji),
                                        r2, -Fij * r2)
-                drho += les_density_diffusion_ij(harmonic_mean_ij(nu_delta[i], nu_delta[j]),
-                                                 psi, V_j)
+                d = les_density_diffusion_ij(harmonic_mean_ij(nu_delta[i], nu_delta[j]), psi, V_j)
+                drho += d
+                if BUDGET:
+                    e_diff += d
             c = 0.0
             if PRESSURE:
-                c += pressure_acceleration_ij(p_i, p[j], rho_i, V_j)
+                cp = pressure_acceleration_ij(p_i, p[j], rho_i, V_j)
+                c += cp
+                if BUDGET:
+                    k_pres += cp * ug
             a_ij = 0.0
             if VISCOUS:
                 a_ij += P.nu
             if TURBULENT:
                 a_ij += harmonic_mean_ij(nu_t[i], nu_t[j])
             if VISCOUS or TURBULENT:
-                c += viscous_acceleration_ij(a_ij, pi_ij(dot(u_ji, x_ji), r2), P.rho0, rho_i,
-                                             P.K, V_j)
+                pi = pi_ij(dot(u_ji, x_ji), r2)
+                c += viscous_acceleration_ij(a_ij, pi, P.rho0, rho_i, P.K, V_j)
+                if BUDGET:
+                    # the term is linear in alpha_ij = nu + nu^T_ij: split it by its share
+                    cv1 = viscous_acceleration_ij(1.0, pi, P.rho0, rho_i, P.K, V_j) * ug
+                    if VISCOUS:
+                        k_visc += P.nu * cv1
+                    if TURBULENT:
+                        k_turb += harmonic_mean_ij(nu_t[i], nu_t[j]) * cv1
             acc = axpy(c, gradW, acc)
             if SHIFT_MOMENTUM:
                 c_j, c_i = shifting_momentum_ij(P.rho0, rho_i, dot(dui, gradW), dot(duj, gradW),
                                                 V_j)
                 acc = axpy(c_j, uj, acc)
                 cu_i += c_i
+                if BUDGET:
+                    k_smom += c_j * dot(ui, uj) + c_i * dot(ui, ui)
             if DIV_CORRECTION:
-                cu_i += shifting_divergence_correction_ij(P.rho0, rho_i,
-                                                          dot(axpy(-1.0, dui, duj), gradW), V_j)
+                cd = shifting_divergence_correction_ij(P.rho0, rho_i,
+                                                       dot(axpy(-1.0, dui, duj), gradW), V_j)
+                cu_i += cd
+                if BUDGET:
+                    k_divc += cd * dot(ui, ui)
         O.drho[i] = drho
         store(O.acc, i, axpy(cu_i, ui, acc))
+        if BUDGET:
+            m_i = rho_i * V[i]
+            w_i = V[i] * p_i / rho_i
+            O.pw[i, Q_CONT] = term_power_i(m_i, 0.0, w_i, e_cont)
+            O.pw[i, Q_FLUX] = term_power_i(m_i, 0.0, w_i, e_flux)
+            O.pw[i, Q_DIFF] = term_power_i(m_i, 0.0, w_i, e_diff)
+            O.pw[i, Q_PRES] = term_power_i(m_i, k_pres, w_i, 0.0)
+            O.pw[i, Q_VISC] = term_power_i(m_i, k_visc, w_i, 0.0)
+            O.pw[i, Q_TURB] = term_power_i(m_i, k_turb, w_i, 0.0)
+            O.pw[i, Q_SMOM] = term_power_i(m_i, k_smom, w_i, 0.0)
+            O.pw[i, Q_DIVC] = term_power_i(m_i, k_divc, w_i, 0.0)
+            O.pw[i, Q_CSHIFT] = term_power_i(m_i, 0.0, w_i, e_cshift)
 
     return body
 
@@ -179,24 +230,26 @@ class LESPasses:
         self.dim = dim
         self.shifting = shifting
         self.renormalised_psi = renormalised_psi
-        self.n = -1
+        self.n = None
 
-    def _work(self, n):
-        if n != self.n:
+    def _work(self, n, budget):
+        if (n, budget) != self.n:
             d = self.dim
-            self.n = n
+            self.n = (n, budget)
             self.p1 = Pass1Out(np.zeros((d, n)), np.empty(n), np.empty(n), np.empty(n),
                                np.zeros((d, n)))
-            self.p2 = Pass2Out(np.empty(n), np.empty((d, n)))
+            self.p2 = Pass2Out(np.empty(n), np.empty((d, n)),
+                               np.empty((n if budget else 0, len(BUDGET_TERMS))))
         return self.p1, self.p2
 
-    def run(self, geo, u, rho, p, V, consts1, consts2, terms):
+    def run(self, geo, u, rho, p, V, consts1, consts2, terms, budget=False):
         n = u.shape[1]
-        o1, o2 = self._work(n)
+        budget = bool(budget)
+        o1, o2 = self._work(n, budget)
         cpu.launch(pass1_body(self.dim, self.shifting, self.renormalised_psi), n,
                    Pass1In(*geo, u, rho, V, *consts1), o1)
         flags = tuple(t in terms for t in PASS2_TERMS)
-        cpu.launch(pass2_body(self.dim, self.shifting, flags), n,
+        cpu.launch(pass2_body(self.dim, self.shifting, flags, budget), n,
                    Pass2In(*geo, u, o1.du, rho, p, V, o1.gL, o1.nu_t, o1.nu_delta, *consts2), o2)
         return o1, o2
 
@@ -210,6 +263,7 @@ class DeltaLESBase(Scheme):
 
     SHIFTING = False
     RENORMALISED_PSI = True
+    BUDGET_TERMS = BUDGET_TERMS
 
     def __init__(self, params, setup):
         super().__init__(params, setup)
@@ -229,10 +283,10 @@ class DeltaLESBase(Scheme):
                    prm.get("R_pst", 0.0), float(prm.get("n_pst", 4)), W_dx)
         consts2 = (s.rho0, s.nu, self.K)
         o1, o2 = self.passes.run(operators.geometry(x, nlist, s.h), u, rho, p, V, consts1,
-                                 consts2, terms)
+                                 consts2, terms, self.budget)
         self.last = o1
         dxdt = u + o1.du if self.SHIFTING else u
-        return Rates(dxdt, o2.acc, o2.drho)
+        return Rates(dxdt, o2.acc, o2.drho, self.term_powers(o2.pw))
 
     def eddy_viscosity_max(self):
         return float(self.last.nu_t.max())

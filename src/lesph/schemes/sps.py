@@ -24,6 +24,7 @@ import numpy as np
 from .. import kernels, operators
 from ..backends import cpu
 from ..config import Param
+from ..physics.energy import term_power_i
 from ..physics.momentum import pressure_acceleration_ij
 from ..physics.sps import (laminar_viscosity_lo_shao_ij, mass_flux_continuity_ij,
                            shepard_density_i, sps_eddy_viscosity_i, sps_stress_component_i)
@@ -34,7 +35,7 @@ from .base import Rates, Scheme
 SPSPass1In = operators.inputs("SPSPass1In", "u rho V C_s C_I Delta", __name__)
 SPSPass1Out = namedtuple("SPSPass1Out", "A nu_t S_norm")
 SPSPass2In = operators.inputs("SPSPass2In", "u rho p V m A nu eta2", __name__)
-SPSPass2Out = namedtuple("SPSPass2Out", "drho acc")
+SPSPass2Out = namedtuple("SPSPass2Out", "drho acc pw")
 ShepardIn = operators.inputs("ShepardIn", "V m", __name__)
 ShepardOut = namedtuple("ShepardOut", "rho")
 
@@ -83,13 +84,17 @@ def pass1_body(DIM):
 
 
 @lru_cache(maxsize=None)
-def pass2_body(DIM, CONTINUITY, PRESSURE, VISCOUS, SPS):
+def pass2_body(DIM, CONTINUITY, PRESSURE, VISCOUS, SPS, BUDGET=False):
+    """Rates of the SPS scheme; BUDGET: also pw[i, q], the power of TERMS[q] on particle i
+    [spec §9.1]."""
     v = vector_ops(DIM)
     load, tup, store, zero, disp, dot, scale, axpy, mload, matvec = (
         v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy, v.mload, v.matvec)
     F = kernels.wendland_c2_F
 
-    @cpu.body(f"DIM={DIM},terms={(CONTINUITY, PRESSURE, VISCOUS, SPS)}")
+    Q_CONT, Q_PRES, Q_VISC, Q_SPS = range(len(TERMS))
+
+    @cpu.body(f"DIM={DIM},terms={(CONTINUITY, PRESSURE, VISCOUS, SPS)},budget={BUDGET}")
     def body(i, P, O):
         x, nbr, u, rho, p, V, m, A = P.x, P.nbr, P.u, P.rho, P.p, P.V, P.m, P.A
         L, per = tup(P.L), tup(P.per)
@@ -101,6 +106,7 @@ def pass2_body(DIM, CONTINUITY, PRESSURE, VISCOUS, SPS):
         p_i = p[i]
         drho = 0.0
         acc = zero()
+        e_cont = k_pres = k_visc = k_sps = 0.0        # budget sums (drho and u_i . a_i)
         for k in range(P.nnbr[i]):
             j = nbr[i, k]
             x_ji = disp(xi, load(x, j), L, per)
@@ -111,19 +117,36 @@ def pass2_body(DIM, CONTINUITY, PRESSURE, VISCOUS, SPS):
             gradW = scale(-Fij, x_ji)
             u_ij = axpy(-1.0, load(u, j), ui)
             if CONTINUITY:
-                drho += mass_flux_continuity_ij(m[j], dot(u_ij, gradW))
+                d = mass_flux_continuity_ij(m[j], dot(u_ij, gradW))
+                drho += d
+                if BUDGET:
+                    e_cont += d
             if PRESSURE:
-                acc = axpy(pressure_acceleration_ij(p_i, p[j], rho_i, V[j]), gradW, acc)
+                cp = pressure_acceleration_ij(p_i, p[j], rho_i, V[j])
+                acc = axpy(cp, gradW, acc)
+                if BUDGET:
+                    k_pres += cp * dot(ui, gradW)
             if VISCOUS:
                 # x_ij . grad_i W_ij = F r^2
-                acc = axpy(laminar_viscosity_lo_shao_ij(P.nu, m[j], rho_i, rho[j], Fij * r2, r2,
-                                                        P.eta2), u_ij, acc)
+                cv = laminar_viscosity_lo_shao_ij(P.nu, m[j], rho_i, rho[j], Fij * r2, r2, P.eta2)
+                acc = axpy(cv, u_ij, acc)
+                if BUDGET:
+                    k_visc += cv * dot(ui, u_ij)
             if SPS:
                 # m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W_ij   [spec §6.2]
                 Aj = mload(A, j)
-                acc = axpy(m[j], axpy(1.0, matvec(Ai, gradW), matvec(Aj, gradW)), acc)
+                t_ij = axpy(1.0, matvec(Ai, gradW), matvec(Aj, gradW))
+                acc = axpy(m[j], t_ij, acc)
+                if BUDGET:
+                    k_sps += m[j] * dot(ui, t_ij)
         O.drho[i] = drho
         store(O.acc, i, acc)
+        if BUDGET:
+            w_i = V[i] * p_i / rho_i
+            O.pw[i, Q_CONT] = term_power_i(m[i], 0.0, w_i, e_cont)
+            O.pw[i, Q_PRES] = term_power_i(m[i], k_pres, w_i, 0.0)
+            O.pw[i, Q_VISC] = term_power_i(m[i], k_visc, w_i, 0.0)
+            O.pw[i, Q_SPS] = term_power_i(m[i], k_sps, w_i, 0.0)
 
     return body
 
@@ -166,6 +189,7 @@ class SPS(Scheme):
                                "[spec §6.3]", lo=0),
     }
     TERMS = TERMS
+    BUDGET_TERMS = TERMS
 
     def __init__(self, params, setup):
         super().__init__(params, setup)
@@ -176,11 +200,12 @@ class SPS(Scheme):
         self.n = -1
 
     def _work(self, n):
-        if self.n != n:
+        if self.n != (n, self.budget):
             d = self.setup.dim
-            self.n = n
+            self.n = (n, self.budget)
             self._o1 = SPSPass1Out(np.empty((d * d, n)), np.empty(n), np.empty(n))
-            self._o2 = SPSPass2Out(np.empty(n), np.empty((d, n)))
+            self._o2 = SPSPass2Out(np.empty(n), np.empty((d, n)),
+                                   np.empty((n if self.budget else 0, len(TERMS))))
         return self._o1, self._o2
 
     def rhs(self, x, u, rho, m, nlist, terms=None):
@@ -193,18 +218,21 @@ class SPS(Scheme):
         o1, o2 = self._work(n)
         cpu.launch(pass1_body(dim), n, SPSPass1In(*geo, u, rho, V, prm["C_s"], prm["C_I"],
                                                   self.Delta), o1)
-        cpu.launch(pass2_body(dim, *(t in terms for t in self.TERMS)), n,
+        cpu.launch(pass2_body(dim, *(t in terms for t in self.TERMS), BUDGET=self.budget), n,
                    SPSPass2In(*geo, u, rho, p, V, m, o1.A, s.nu, self.eta2), o2)
         self.last = o1
-        return Rates(u, o2.acc, o2.drho)
+        return Rates(u, o2.acc, o2.drho, self.term_powers(o2.pw))
 
     def eddy_viscosity_max(self):
         return float(self.last.nu_t.max())
 
+    def filters_now(self, step):
+        N = self.params["shepard_every"]
+        return bool(N) and step % N == 0
+
     def after_step(self, sim) -> None:
         """Shepard filter every ``shepard_every`` steps (on the step-end state)."""
-        N = self.params["shepard_every"]
-        if N and sim.step_count % N == 0:
+        if self.filters_now(sim.step_count):
             st = sim.state
             if not sim.nlist.valid(st.x):
                 sim.nlist.build(st.x)

@@ -1,0 +1,18 @@
+"""Energy budget: the power each term of the right-hand side puts into E_K + E_C   [spec §9.1]."""
+
+from ._jit import physics
+
+
+@physics
+def term_power_i(m_i, u_dot_a_i, Vp_over_rho_i, drho_i):
+    """Power of a term on particle i in d(E_K + E_C)/dt   [spec §9.1]
+
+        P_i = m_i u_i . a_i + V_i (p_i / rho_i) (d rho_i/dt),
+
+    since E_K = 1/2 sum m |u|^2 and d(m e(rho))/dt = V (p/rho) d rho/dt.  A term X of the scheme
+    contributes a_i = sum_j a_ij to du_i/dt and/or sum_j (d rho_i/dt)_ij; sum_i P_i is its
+    power P_X.  ``u_dot_a_i`` = u_i . a_i, ``Vp_over_rho_i`` = V_i p_i / rho_i.  Units: W
+    (W/m per unit depth in 2D).  P_X < 0 for the dissipative terms (viscous, eddy viscosity,
+    density diffusion); the pressure term and the u-part of continuity cancel pairwise.
+    """
+    return m_i * u_dot_a_i + Vp_over_rho_i * drho_i
