@@ -49,3 +49,47 @@ def test_bad_input_named():
     x, dx = disordered(10)
     with pytest.raises(ValueError, match="volumes"):
         mls_to_grid(x, np.ones(3), x[0], periodic_box(), 10, 4 * dx)
+
+
+@pytest.fixture(scope="module")
+def packed64():
+    from lesph.packing import packed_positions
+    return packed_positions(64, dim=2, L=1.0, seed=1)[0]
+
+
+def _mode_on_packed(x, n, A=0.7, Ng=64):
+    """Divergence-free single mode of amplitude A sampled on the particles, MLS-gridded."""
+    from lesph import spectra
+    ph = 2 * np.pi * (n[0] * x[0] + n[1] * x[1])
+    u = A * np.vstack([n[1] * np.cos(ph), -n[0] * np.cos(ph)]) / np.hypot(*n)
+    g = mls_to_grid(x, np.full(x.shape[1], 1.0 / x.shape[1]), u, periodic_box(), Ng, 4.0 / Ng)
+    E = spectra.energy_spectrum(g)
+    shell = int(np.rint(np.hypot(*n)))
+    return E, shell, A * A / 4, spectra.parseval_residual(g)
+
+
+def test_single_mode_on_packed_particles_lands_in_its_shell(packed64):
+    """Issue-4 must-show: on packed particles (L/dx = 64) a single Fourier mode's energy lands
+    in its shell (leakage < 1e-8) with the analytic value A^2/4 within 1 % at 64 dx per
+    wavelength (measured -0.85 %); the shortfall is the Gaussian smoothing, second order in
+    k: it grows with |n|^2 (x5 at n = (2, 1), measured -4.2 %); Parseval holds to round-off."""
+    E, s, exact, pars = _mode_on_packed(packed64, (1, 0))
+    err = E[s] / exact - 1
+    print(f"packed 64, n = (1, 0): shell energy error {err:.4f}")
+    assert abs(err) < 0.01
+    assert (E.sum() - E[s]) / E.sum() < 1e-8
+    assert pars < 1e-14
+    E2, s2, exact2, _ = _mode_on_packed(packed64, (2, 1))
+    err2 = E2[s2] / exact2 - 1
+    print(f"packed 64, n = (2, 1): shell energy error {err2:.4f}")
+    assert 4.0 < err2 / err < 6.0
+
+
+def test_linear_field_exact_on_packed_particles(packed64):
+    x = packed64
+    box = Box((0.0, 0.0), (1.0, 1.0), (False, False))
+    f = 0.3 - 1.2 * x[0] + 2.5 * x[1]
+    g = mls_to_grid(x, np.full(x.shape[1], 1.0 / x.shape[1]), f, box, 64, 4.0 / 64)
+    gx, gy = np.meshgrid(*grid_nodes(box, 64), indexing="ij")
+    inner = (gx > 5 / 64) & (gx < 1 - 5 / 64) & (gy > 5 / 64) & (gy < 1 - 5 / 64)
+    assert np.abs(g[inner] - (0.3 - 1.2 * gx + 2.5 * gy)[inner]).max() < 1e-12

@@ -1,7 +1,9 @@
-"""Command line: ``lesph run``, ``lesph bench``, ``lesph cases``.
+"""Command line: ``lesph run``, ``lesph study``, ``lesph report``, ``lesph bench``, ``lesph cases``.
 
     lesph run [CASE] [--set key=value ...] [--out DIR]
     lesph run --restart RUN_DIR [--set time.t_end=...]
+    lesph study PRESET --L-dx 150 300 [--out DIR] [--jobs N] [--threads T]
+    lesph report RUN_DIR ... [--out DIR] [--figures spectra,budget,pressure,histories]
     lesph bench [--sizes 150,300,600] [--json FILE]
 
 CASE is a built-in case name (``lesph cases`` lists them) or a TOML file.  Errors in the input
@@ -54,7 +56,43 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--repeats", type=int, default=5, help="timed repetitions (median is kept)")
     b.add_argument("--json", default="bench.json", help="JSON output file")
     sub.add_parser("cases", help="list built-in cases, schemes and their parameters")
+    from .study import PRESETS
+    st = sub.add_parser("study", help="run the seed's decaying-turbulence matrix (resumable) "
+                        "and write its figures", description="presets: " + "; ".join(
+                            f"{k}: {v['doc']}" for k, v in PRESETS.items()))
+    st.add_argument("preset", help="one of: " + ", ".join(PRESETS))
+    st.add_argument("--L-dx", type=int, nargs="+", default=[150],
+                    help="resolutions L/dx (default 150)")
+    st.add_argument("--seeds", type=int, nargs="+", default=[1], help="packing seeds (default 1)")
+    st.add_argument("--schemes", nargs="+", help="override the preset's schemes")
+    st.add_argument("--Re", type=float, nargs="+", help="override the preset's Reynolds numbers")
+    st.add_argument("--t-end", type=float, default=5.0, help="tU/L to run to (default 5)")
+    st.add_argument("--out", default="study", help="study directory (default ./study)")
+    st.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1)")
+    st.add_argument("--threads", type=int, default=0, help="threads per run (0 = all cores)")
+    st.add_argument("--dry-run", action="store_true", help="list the runs and their state only")
+    _report_options(st)
+    rp = sub.add_parser("report", help="redraw the figures and tables from finished runs")
+    rp.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
+    rp.add_argument("--out", default="report", help="output directory (default ./report)")
+    rp.add_argument("--figures", default=",".join(_figures()),
+                    help="comma-separated subset of " + ",".join(_figures()))
+    _report_options(rp)
     return p
+
+
+def _figures():
+    from .report import FIGURES
+    return FIGURES
+
+
+def _report_options(p):
+    p.add_argument("--times", type=float, nargs="+", default=[1.0, 2.0, 3.0, 5.0],
+                   help="tU/L of the spectra (default 1 2 3 5)")
+    p.add_argument("--pressure-time", type=float, default=3.0,
+                   help="tU/L of the pressure fields (default 3)")
+    p.add_argument("--reference", nargs="+", default=[], metavar="SERIES_CSV",
+                   help="spectral-reference series (validation/spectral/data/*_series.csv)")
 
 
 def _raw_config(args) -> tuple[dict, str]:
@@ -167,11 +205,45 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def _command_line(argv) -> str:
+    return "lesph " + " ".join(sys.argv[1:] if argv is None else argv)
+
+
+def cmd_study(args, argv=None) -> int:
+    from .config import ConfigError
+    from .report import ReportError
+    from .study import StudyError, study
+    try:
+        return study(args.preset, args.L_dx, out=args.out, seeds=args.seeds,
+                     schemes=args.schemes, Re=args.Re, t_end=args.t_end, jobs=args.jobs,
+                     threads=args.threads, dry_run=args.dry_run, times=args.times,
+                     pressure_time=args.pressure_time, references=args.reference,
+                     log=lambda m: print(m, file=sys.stderr), command=_command_line(argv))
+    except (StudyError, ReportError, ConfigError, OSError) as e:
+        return _fail(str(e))
+
+
+def cmd_report(args, argv=None) -> int:
+    from .config import ConfigError
+    from .report import ReportError, report
+    figs = tuple(f for f in args.figures.split(",") if f)
+    try:
+        path = report(args.run_dirs, args.out, figures=figs, times=args.times,
+                      pressure_time=args.pressure_time, references=args.reference,
+                      command=_command_line(argv))
+    except (ReportError, ConfigError, OSError) as e:
+        return _fail(str(e))
+    print(f"lesph: wrote {path}", file=sys.stderr)
+    return 0
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     if args.command is None:
         _parser().print_help()
         return EXIT_USAGE
+    if args.command in ("study", "report"):
+        return {"study": cmd_study, "report": cmd_report}[args.command](args, argv)
     return {"run": cmd_run, "bench": cmd_bench, "cases": cmd_cases}[args.command](args)
 
 

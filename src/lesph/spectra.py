@@ -56,3 +56,32 @@ def variance_share_above(f: np.ndarray, n_cut: float) -> float:
     fh = np.fft.fftn(f - f.mean())
     power = np.abs(fh) ** 2
     return float(power[wavenumber_norm(f.shape[0], f.ndim) > n_cut].sum() / power.sum())
+
+
+def enstrophy_spectrum(velocity: np.ndarray, L: float) -> np.ndarray:
+    """Z(n) = shell sum of 1/2 |omega^(n)|^2 with omega^ = i k_x v^ - i k_y u^ (2D, k = 2 pi n/L);
+    sum_n Z(n) = grid mean of omega^2 / 2.  Units: 1/s^2 for velocity in m/s and L in m."""
+    if velocity.shape[0] != 2:
+        raise ValueError("enstrophy_spectrum: 2D velocity (2, Ng, Ng) expected")
+    Ng = velocity.shape[1]
+    k = 2.0 * np.pi / L * np.fft.fftfreq(Ng, 1.0 / Ng)
+    kx, ky = np.meshgrid(k, k, indexing="ij")
+    uh = np.fft.fft2(velocity[0]) / Ng ** 2
+    vh = np.fft.fft2(velocity[1]) / Ng ** 2
+    return shell_sum(0.5 * np.abs(1j * kx * vh - 1j * ky * uh) ** 2)
+
+
+def energy_share_in_modes(velocity: np.ndarray, modes) -> float:
+    """Share of the fluctuation energy (mean flow excluded) carried by the integer wavenumber
+    vectors ``modes`` (e.g. the four (+-n0, +-n0) of a Taylor-Green array)."""
+    half = _half_power(velocity)
+    half.flat[0] = 0.0
+    Ng = velocity.shape[1]
+    idx = tuple(np.array([m[a] % Ng for m in modes]) for a in range(velocity.shape[0]))
+    return float(half[idx].sum() / half.sum())
+
+
+def taylor_green_modes(n0: int) -> list[tuple[int, int]]:
+    """The four wavenumber vectors (+-n0, +-n0) of the 2D array u = sin(k0 x) cos(k0 y), ...,
+    k0 = 2 pi n0 / L (n0 = 4 for the seed's 8 x 8 cells)."""
+    return [(a * n0, b * n0) for a in (1, -1) for b in (1, -1)]

@@ -1,0 +1,177 @@
+"""``lesph study``: the seed's decaying-turbulence matrix as one resumable command.
+
+    lesph study headway-fig1 --L-dx 150 300          # Re = 1e4 spectra, three schemes
+    lesph study headway-fig3 --L-dx 300 --jobs 2     # budgets of QL-delta-LES at Re 1e4, 1e6
+
+A study is a matrix scheme x Re x L/dx x seed of ``decaying_turbulence`` runs.  Each run lives
+in ``OUT/runs/<scheme>_Re<Re>_Ldx<L/dx>_seed<seed>`` (its own params.toml, time series,
+snapshots, checkpoints, and ``run.log``), so a study is resumed by running the same command
+again: finished runs are reused, interrupted ones continue from their checkpoint, and a run
+directory whose physics differs from what is asked is an error (never overwritten).  Each run is
+a separate ``lesph run`` process (a blow-up or a crash stops that run only).  The figures and
+``OUT/summary_<preset>.md`` are then written by :func:`lesph.report.report`; ``lesph report``
+redraws them from run directories alone.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import report
+from .config import ConfigError, load_toml
+from .runconfig import resolve
+from .simulation import changed_keys
+
+SCHEMES3 = ("sps", "delta_les", "ql_delta_les")
+
+# the seed's four figures [Headway §3]; resolutions come from the command line
+PRESETS = {
+    "headway-fig1": {"doc": "energy spectra at Re = 1e4, three schemes (seed Fig. 1)",
+                     "schemes": SCHEMES3, "Re": (1e4,), "figures": ("spectra", "histories")},
+    "headway-fig2": {"doc": "energy spectra at Re = 1e6, three schemes (seed Fig. 2)",
+                     "schemes": SCHEMES3, "Re": (1e6,), "figures": ("spectra", "histories")},
+    "headway-fig3": {"doc": "heats Q_nu, Q_T, Q_delta of QL-delta-LES-SPH at Re = 1e4 and 1e6 "
+                     "(seed Fig. 3)", "schemes": ("ql_delta_les",), "Re": (1e4, 1e6),
+                     "figures": ("budget", "histories")},
+    "headway-fig4": {"doc": "pressure fields, three schemes, Re = 1e4 and 1e6 (seed Fig. 4)",
+                     "schemes": SCHEMES3, "Re": (1e4, 1e6), "figures": ("pressure",)},
+    "headway": {"doc": "all of the above: three schemes, Re = 1e4 and 1e6, every figure",
+                "schemes": SCHEMES3, "Re": (1e4, 1e6), "figures": report.FIGURES},
+}
+
+
+class StudyError(RuntimeError):
+    """A study cannot proceed (bad arguments, a run directory that does not match)."""
+
+
+@dataclass(frozen=True)
+class Point:
+    scheme: str
+    Re: float
+    L_dx: int
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"{self.scheme}_Re{self.Re:.0e}_Ldx{self.L_dx}_seed{self.seed}"
+
+    def raw(self, t_end: float, threads: int) -> dict:
+        return {"case": "decaying_turbulence", "scheme": self.scheme,
+                "decaying_turbulence": {"Re": self.Re, "L_dx": self.L_dx, "seed": self.seed},
+                "time": {"t_end": t_end}, "numerics": {"threads": threads}}
+
+
+def points(preset: str, L_dx, seeds, schemes=None, Re=None) -> list[Point]:
+    if preset not in PRESETS:
+        raise StudyError(f"unknown preset {preset!r}; presets: {', '.join(PRESETS)}")
+    pr = PRESETS[preset]
+    schemes = tuple(schemes or pr["schemes"])
+    Re = tuple(Re or pr["Re"])
+    if not L_dx:
+        raise StudyError("give at least one resolution with --L-dx")
+    # cheapest first, so that results arrive early
+    return [Point(s, float(r), int(n), int(k)) for n in sorted(L_dx) for k in seeds
+            for r in Re for s in schemes]
+
+
+def status(d: Path, params: dict) -> str:
+    """'new', 'done', 'partial' (has a checkpoint) or 'stale' (started, no checkpoint)."""
+    if not (d / "params.toml").exists():
+        return "new"
+    old = load_toml(d / "params.toml")
+    diff = changed_keys(old, params)
+    if diff:
+        raise StudyError(f"{d} exists with different parameters ({diff[0]}: "
+                         f"{_get(old, diff[0])!r} there, {_get(params, diff[0])!r} asked); "
+                         f"remove it or use another --out")
+    try:
+        t = report.read_series(d / "timeseries.csv")["t"][-1]
+    except (OSError, report.ReportError, KeyError):
+        t = -1.0
+    if t >= params["time"]["t_end"] * (1 - 1e-9):
+        return "done"
+    if any((d / "checkpoints").glob("ckpt_*.h5")):
+        return "partial"
+    return "stale"
+
+
+def _get(d: dict, dotted: str):
+    for k in dotted.split("."):
+        if not isinstance(d, dict) or k not in d:
+            return None
+        d = d[k]
+    return d
+
+
+def run_point(p: Point, root: Path, t_end: float, threads: int, log=print) -> tuple[str, float]:
+    """Run (or resume) one point in its own ``lesph run`` process; returns (outcome, wall s)."""
+    d = root / p.name
+    params = resolve(p.raw(t_end, threads))
+    st = status(d, params)
+    if st == "done":
+        return "reused", 0.0
+    if st == "stale":
+        raise StudyError(f"{d} was started but has no checkpoint to continue from; remove it")
+    base = [sys.executable, "-m", "lesph.cli", "run", "--quiet"]
+    if st == "partial":
+        cmd = base + ["--restart", str(d), "--set", f"time.t_end={t_end!r}",
+                      "--set", f"numerics.threads={threads}"]
+    else:
+        cmd = base + ["decaying_turbulence", "--out", str(d)]
+        for k, v in (("scheme", p.scheme), ("decaying_turbulence.Re", repr(p.Re)),
+                     ("decaying_turbulence.L_dx", p.L_dx), ("decaying_turbulence.seed", p.seed),
+                     ("time.t_end", repr(t_end)), ("numerics.threads", threads)):
+            cmd += ["--set", f"{k}={v}"]
+    log(f"lesph study: {'continuing' if st == 'partial' else 'starting'} {p.name}")
+    t0 = time.time()
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / f"{p.name}.log", "a") as f:
+        f.write(" ".join(cmd) + "\n")
+        f.flush()
+        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
+    wall = time.time() - t0
+    if rc == 0:
+        return "ran", wall
+    return f"failed (exit {rc}, see {root / (p.name + '.log')})", wall
+
+
+def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_end=5.0,
+          jobs=1, threads=0, dry_run=False, times=(1.0, 2.0, 3.0, 5.0), pressure_time=3.0,
+          references=(), log=print, command="") -> int:
+    """Run the matrix, then report.  Returns 0 if every run finished, 1 otherwise."""
+    if jobs < 1:
+        raise StudyError(f"--jobs {jobs}: at least 1")
+    pts = points(preset, L_dx, seeds, schemes, Re)
+    root = Path(out) / "runs"
+    for p in pts:                         # check every point before starting any run
+        try:
+            resolve(p.raw(t_end, threads))
+        except ConfigError as e:
+            raise StudyError(f"{p.name}: {e}") from None
+    if dry_run:
+        for p in pts:
+            d = root / p.name
+            log(f"{p.name}: {status(d, resolve(p.raw(t_end, threads)))}")
+        return 0
+    for p in pts:
+        status(root / p.name, resolve(p.raw(t_end, threads)))   # refuse mismatches up front
+    with ThreadPoolExecutor(jobs) as pool:
+        results = list(pool.map(lambda p: (p, *run_point(p, root, t_end, threads, log)), pts))
+    failed = []
+    for p, outcome, wall in results:
+        log(f"lesph study: {p.name}: {outcome}" + (f" in {wall:.0f} s" if wall else ""))
+        if outcome.startswith("failed"):
+            failed.append(p)
+    done = [root / p.name for p, o, _ in results if not o.startswith("failed")]
+    if done:
+        path = report.report(done, out, figures=PRESETS[preset]["figures"], times=times,
+                             pressure_time=pressure_time, references=references,
+                             tag=f"_{preset}", title=f"lesph study {preset}: "
+                             f"{PRESETS[preset]['doc']}", command=command)
+        log(f"lesph study: wrote {path}")
+    return 1 if failed else 0

@@ -1,0 +1,99 @@
+"""lesph study / lesph report on a tiny decaying-turbulence matrix (one short run)."""
+
+import shutil
+
+import numpy as np
+import pytest
+
+from lesph import report
+from lesph.cli import main
+from lesph.study import StudyError, points, study
+
+T_END = 0.05
+ARGS = dict(L_dx=[32], Re=[1e4], t_end=T_END, threads=1, times=(T_END,), pressure_time=T_END)
+
+
+@pytest.fixture(scope="module")
+def done(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    msgs = []
+    rc = study("headway-fig3", out=out, log=msgs.append, **ARGS)
+    assert rc == 0, msgs
+    return out, msgs
+
+
+def test_study_runs_and_reports(done):
+    out, msgs = done
+    d = out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1"
+    assert (d / "params.toml").exists() and (d / "checkpoints").is_dir()
+    assert any("ran in" in m for m in msgs)
+    md = (out / "summary_headway-fig3.md").read_text()
+    assert "| ql_delta_les | 1e+04 | 32 |" in md
+    assert (out / "budget_headway-fig3.png").stat().st_size > 0
+    run = report.load_run(d)
+    q = run.series
+    assert abs(q["t"][-1] - T_END) < 1e-12
+    # the full scheme's budget closes far below the dissipated energy (must-show: < 1 %)
+    dissipated = q["Q_nu"][-1] + q["Q_T"][-1] + q["Q_delta"][-1]
+    assert dissipated > 0 and abs(q["E_residual"][-1]) < 1e-3 * dissipated
+
+
+def test_study_reuses_finished_runs(done):
+    out, _ = done
+    msgs = []
+    assert study("headway-fig3", out=out, log=msgs.append, **ARGS) == 0
+    assert any("reused" in m for m in msgs) and not any("ran in" in m for m in msgs)
+
+
+def test_study_refuses_a_run_dir_with_other_physics(done, tmp_path):
+    out, _ = done
+    src = out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1"
+    dst = tmp_path / "runs" / src.name
+    shutil.copytree(src, dst)
+    toml = (dst / "params.toml").read_text().replace("C_S = 0.12", "C_S = 0.2")
+    (dst / "params.toml").write_text(toml)
+    with pytest.raises(StudyError, match="ql_delta_les.C_S"):
+        study("headway-fig3", out=tmp_path, log=lambda m: None, **ARGS)
+
+
+def test_points_and_presets():
+    pts = points("headway-fig1", [300, 150], seeds=[1, 2])
+    assert len(pts) == 3 * 2 * 2 and pts[0].L_dx == 150
+    assert {p.Re for p in pts} == {1e4}
+    assert points("headway-fig3", [150], [1])[1].name == "ql_delta_les_Re1e+06_Ldx150_seed1"
+    with pytest.raises(StudyError, match="unknown preset"):
+        points("fig5", [150], [1])
+    with pytest.raises(StudyError, match="--L-dx"):
+        points("headway-fig1", [], [1])
+
+
+def test_report_cli(done, tmp_path, capsys):
+    out, _ = done
+    d = str(out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1")
+    rc = main(["report", d, "--out", str(tmp_path), "--times", str(T_END),
+               "--pressure-time", str(T_END)])
+    assert rc == 0
+    md = (tmp_path / "summary.md").read_text()
+    for section in ("## Energy spectra", "## Heat budget", "## Pressure", "## Energy and"):
+        assert section in md
+    assert (tmp_path / f"pressure_t{T_END:g}_Ldx32.png").exists()
+    assert main(["report", d, "--out", str(tmp_path), "--figures", "spectra,movie"]) == 2
+    assert "unknown figure" in capsys.readouterr().err
+    assert main(["report", str(tmp_path), "--out", str(tmp_path)]) == 2
+    assert "no params.toml" in capsys.readouterr().err
+
+
+def test_study_cli_errors(capsys, tmp_path):
+    assert main(["study", "nope", "--out", str(tmp_path)]) == 2
+    assert "unknown preset" in capsys.readouterr().err
+    assert main(["study", "headway-fig1", "--jobs", "0", "--out", str(tmp_path)]) == 2
+
+
+def test_slope_and_transition_time():
+    n = np.arange(40.0)
+    E = np.where(n > 0, 3.0 * np.maximum(n, 1) ** -3.0, 0.0)
+    assert abs(report.slope(n, E, 6, 20) + 3.0) < 1e-12
+    assert np.isnan(report.slope(n, E, 6, 7))
+    t = np.array([0.0, 1.0, 2.0, 3.0])
+    assert report.transition_time(t, [0.0, 0.2, 0.6, 0.9]) == pytest.approx(1.75)
+    assert np.isnan(report.transition_time(t, [0.0, 0.1, 0.2, 0.3]))
