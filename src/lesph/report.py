@@ -218,56 +218,74 @@ def _plt():
 
 
 def spectra_figure(runs, times, out: Path, tag: str, reference=None) -> list[str]:
-    """One figure per Re: rows = resolutions, columns = times, one line per scheme."""
+    """Per Re, an energy- and an enstrophy-spectrum figure: rows = resolutions, columns = times,
+    one line per scheme (and the spectral reference at the same tU/L, if given)."""
     plt = _plt()
     lines = ["| scheme | Re | L/Δx | tU/L | slope E, 2 ≤ n ≤ 5 | slope E, 6 ≤ n ≤ n_R/2 | "
              "slope Z, 6 ≤ n ≤ n_R/2 | E share k_R/2…k_R | Parseval residual |",
              "|---|---|---|---|---|---|---|---|---|"]
-    for Re in sorted({r.Re for r in runs}):
-        rr = [r for r in runs if r.Re == Re]
-        res = sorted({r.L_dx for r in rr})
-        fig, ax = plt.subplots(len(res), len(times), figsize=(4 * len(times), 3.4 * len(res)),
-                               sharex=True, sharey=True, squeeze=False)
-        for i, L_dx in enumerate(res):
-            n_R = L_dx / 4.0
-            for j, t in enumerate(times):
-                a = ax[i, j]
-                for r in _sorted([r for r in rr if r.L_dx == L_dx]):
-                    ug = r.grid(t, "velocity")
-                    if ug is None:
-                        continue
-                    E = energy_spectrum(ug) / r.U ** 2
-                    Z = enstrophy_spectrum(ug, r.L)
-                    num = spectrum_numbers(E, Z, L_dx)
-                    n = np.arange(E.size)
-                    a.loglog(n[1:], E[1:] / (2 * np.pi), lw=1.1, label=LABEL.get(r.scheme))
-                    lines.append(
-                        f"| {r.scheme} | {Re:.0e} | {L_dx} | {t:g} | {num['slope_inverse']:.2f} "
-                        f"| {num['slope_direct']:.2f} | {num['slope_Z_direct']:.2f} | "
-                        f"{num['band_share']:.2e} | {parseval_residual(ug):.1e} |")
-                if reference is not None and Re == reference.get("Re", Re):
-                    key = f"E_t{t:g}"
-                    if key in reference.get("spectra", {}):
-                        s = reference["spectra"]
-                        a.loglog(s["n"][1:], s[key][1:] / (2 * np.pi), "k", lw=0.8,
-                                 label=f"spectral {reference['name'].split('_')[1]}")
-                ni, nd = np.linspace(1, N0, 10), np.linspace(N0, n_R, 10)
-                a.loglog(ni, 1e-2 * (ni / N0) ** (-5 / 3), "--", color="orange", lw=1)
-                a.loglog(nd, 1e-2 * (nd / N0) ** (-3.0), "--", color="green", lw=1)
-                a.axvline(n_R, color="k", lw=0.8, ls=":")
-                a.text(n_R, 2e-9, " k_R", fontsize=8)
-                a.set_title(f"L/Δx = {L_dx}, tU/L = {t:g}", fontsize=9)
-                a.set_ylim(1e-9, 1)
-                a.grid(alpha=0.3, which="both")
-                if i == len(res) - 1:
-                    a.set_xlabel("kL/(2π)")
-                if j == 0:
-                    a.set_ylabel("E(k)/(U²L)")
-        ax[0, 0].legend(fontsize=7)
-        fig.suptitle(f"Energy spectra, Re = {Re:.0e} (orange k^-5/3, green k^-3, dotted k_R)")
-        fig.tight_layout()
-        fig.savefig(out / f"spectra_Re{Re:.0e}{tag}.png", dpi=110)
-        plt.close(fig)
+    spec = {}
+    for r in _sorted(runs):
+        for t in times:
+            ug = r.grid(t, "velocity")
+            if ug is None:
+                continue
+            E = energy_spectrum(ug) / r.U ** 2
+            Z = enstrophy_spectrum(ug, r.L) * (r.L / r.U) ** 2
+            spec[(r.dir, t)] = (E, Z)
+            num = spectrum_numbers(E, Z, r.L_dx)
+            lines.append(
+                f"| {r.scheme} | {r.Re:.0e} | {r.L_dx} | {t:g} | {num['slope_inverse']:.2f} "
+                f"| {num['slope_direct']:.2f} | {num['slope_Z_direct']:.2f} | "
+                f"{num['band_share']:.2e} | {parseval_residual(ug):.1e} |")
+    for q, (qname, ylab, guides) in enumerate((
+            ("spectra", "E(k)/(U²L)", ((-5 / 3, "orange"), (-3.0, "green"))),
+            ("enstrophy_spectra", "Z(k) L/U²", ((1 / 3, "orange"), (-1.0, "green"))))):
+        for Re in sorted({r.Re for r in runs}):
+            rr = [r for r in runs if r.Re == Re]
+            res = sorted({r.L_dx for r in rr})
+            fig, ax = plt.subplots(len(res), len(times), figsize=(4 * len(times),
+                                   3.4 * len(res)), sharex=True, sharey=True, squeeze=False)
+            for i, L_dx in enumerate(res):
+                n_R = L_dx / 4.0
+                for j, t in enumerate(times):
+                    a = ax[i, j]
+                    for r in _sorted([r for r in rr if r.L_dx == L_dx]):
+                        if (r.dir, t) in spec:
+                            y = spec[(r.dir, t)][q]
+                            n = np.arange(y.size)
+                            a.loglog(n[1:], y[1:] / (2 * np.pi), lw=1.1,
+                                     label=LABEL.get(r.scheme))
+                    key = f"{'EZ'[q]}_t{t:g}"
+                    if reference is not None and abs(reference.get("Re", Re) - Re) <= 1e-9 * Re \
+                            and key in reference.get("spectra", {}):
+                        sp = reference["spectra"]
+                        a.loglog(sp["n"][1:], sp[key][1:] / (2 * np.pi), "k", lw=0.8,
+                                 label="spectral " + reference["name"].split("_")[1])
+                    # guide lines anchored at n_0 (inverse range left, direct range right)
+                    ni, nd = np.linspace(1, N0, 10), np.linspace(N0, n_R, 10)
+                    lvl = 1e-2 if q == 0 else 1.0
+                    a.loglog(ni, lvl * (ni / N0) ** guides[0][0], "--", color=guides[0][1], lw=1)
+                    a.loglog(nd, lvl * (nd / N0) ** guides[1][0], "--", color=guides[1][1], lw=1)
+                    a.axvline(n_R, color="k", lw=0.8, ls=":")
+                    a.set_title(f"L/Δx = {L_dx}, tU/L = {t:g}", fontsize=9)
+                    if q == 0:
+                        a.set_ylim(1e-9, 1)
+                    else:
+                        a.set_ylim(1e-4, 1e4)
+                    a.grid(alpha=0.3, which="both")
+                    if i == len(res) - 1:
+                        a.set_xlabel("kL/(2π)")
+                    if j == 0:
+                        a.set_ylabel(ylab)
+            ax[0, 0].legend(fontsize=7)
+            what = "Energy" if q == 0 else "Enstrophy"
+            g = "k^-5/3, k^-3" if q == 0 else "k^1/3, k^-1"
+            fig.suptitle(f"{what} spectra, Re = {Re:.0e} (dashed: {g} about n_0 = 4√2; "
+                         f"dotted: k_R = 2π/R)")
+            fig.tight_layout()
+            fig.savefig(out / f"{qname}_Re{Re:.0e}{tag}.png", dpi=110)
+            plt.close(fig)
     return lines
 
 
@@ -366,8 +384,8 @@ def histories_figure(runs, out: Path, tag: str, references=(), times=(1.0, 2.0, 
     Res = sorted({r.Re for r in runs})
     fig, ax = plt.subplots(2, 2 * len(Res), figsize=(5 * 2 * len(Res), 7), squeeze=False)
     ts_ = ", ".join(f"{t:g}" for t in times)
-    lines = [f"| run | t_tr U/L (energy outside the TG modes > 1/2) | E_K/E_K(0) at t = {ts_} |"
-             f" Z/Z(0) at t = {ts_} |", "|---|---|---|---|"]
+    lines = [f"| run | steps | wall (s) | t_tr U/L (energy outside the TG modes > 1/2) | "
+             f"E_K/E_K(0) at t = {ts_} | Z/Z(0) at t = {ts_} |", "|---|---|---|---|---|---|"]
     for c, Re in enumerate(Res):
         for r in _sorted([r for r in runs if r.Re == Re]):
             q = r.series
@@ -384,7 +402,8 @@ def histories_figure(runs, out: Path, tag: str, references=(), times=(1.0, 2.0, 
             def at(key):
                 return ", ".join(f"{np.interp(s, t, q[key]) / q[key][0]:.4f}"
                                  if s <= t[-1] * (1 + 1e-9) else "–" for s in times)
-            lines.append(f"| {r.label} | {t_tr:.3f} | {at('E_K')} | {at('enstrophy')} |")
+            lines.append(f"| {r.label} | {int(q['step'][-1])} | {q['wall_s'][-1]:.0f} | "
+                         f"{t_tr:.3f} | {at('E_K')} | {at('enstrophy')} |")
         for ref in references:
             if abs(ref.get("Re", Re) - Re) > 1e-9 * Re:
                 continue
@@ -394,7 +413,7 @@ def histories_figure(runs, out: Path, tag: str, references=(), times=(1.0, 2.0, 
                     ax[k, 2 * c + 1].plot(ref["t"] - ref["t_tr"], ref[key], "k", lw=0.8,
                                           label=ref["name"])
             y = {k: ref[k] for k in ("E_over_E0", "Z_over_Z0")}
-            lines.append(f"| {ref['name']} | {ref['t_tr']:.3f} | " + ", ".join(
+            lines.append(f"| {ref['name']} | – | – | {ref['t_tr']:.3f} | " + ", ".join(
                 f"{np.interp(s, ref['t'], y['E_over_E0']):.4f}" for s in times) +
                 " | " + ", ".join(f"{np.interp(s, ref['t'], y['Z_over_Z0']):.4f}"
                                   for s in times) + " |")

@@ -117,7 +117,8 @@ def run_point(p: Point, root: Path, t_end: float, threads: int, log=print) -> tu
         return "reused", 0.0
     if st == "stale":
         raise StudyError(f"{d} was started but has no checkpoint to continue from; remove it")
-    base = [sys.executable, "-m", "lesph.cli", "run", "--quiet"]
+    # not --quiet: the run log gets a progress line every output.log_every wall seconds
+    base = [sys.executable, "-m", "lesph.cli", "run"]
     if st == "partial":
         cmd = base + ["--restart", str(d), "--set", f"time.t_end={t_end!r}",
                       "--set", f"numerics.threads={threads}"]
