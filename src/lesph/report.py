@@ -268,6 +268,7 @@ def spectra_figure(runs, times, out: Path, tag: str, reference=None) -> list[str
                     a.loglog(ni, lvl * (ni / N0) ** guides[0][0], "--", color=guides[0][1], lw=1)
                     a.loglog(nd, lvl * (nd / N0) ** guides[1][0], "--", color=guides[1][1], lw=1)
                     a.axvline(n_R, color="k", lw=0.8, ls=":")
+                    a.set_xlim(0.8, 0.6 * max(res))      # the SPH grids' Nyquist range
                     a.set_title(f"L/Δx = {L_dx}, tU/L = {t:g}", fontsize=9)
                     if q == 0:
                         a.set_ylim(1e-9, 1)
