@@ -136,9 +136,9 @@ def run_point(p: Point, root: Path, t_end: float, threads: int, log=print) -> tu
         f.flush()
         rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
     wall = time.time() - t0
-    if rc == 0:
-        return "ran", wall
-    return f"failed (exit {rc}, see {root / (p.name + '.log')})", wall
+    outcome = "ran" if rc == 0 else f"failed (exit {rc}, see {root / (p.name + '.log')})"
+    log(f"lesph study: {p.name}: {outcome} in {wall:.0f} s")
+    return outcome, wall
 
 
 def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_end=5.0,
@@ -163,11 +163,12 @@ def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_e
         status(root / p.name, resolve(p.raw(t_end, threads)))   # refuse mismatches up front
     with ThreadPoolExecutor(jobs) as pool:
         results = list(pool.map(lambda p: (p, *run_point(p, root, t_end, threads, log)), pts))
-    failed = []
-    for p, outcome, wall in results:
-        log(f"lesph study: {p.name}: {outcome}" + (f" in {wall:.0f} s" if wall else ""))
-        if outcome.startswith("failed"):
-            failed.append(p)
+    failed = [p for p, outcome, _ in results if outcome.startswith("failed")]
+    reused = [p.name for p, outcome, _ in results if outcome == "reused"]
+    if reused:
+        log(f"lesph study: reused {len(reused)} finished run(s): {', '.join(reused)}")
+    if failed:
+        log(f"lesph study: {len(failed)} run(s) failed: {', '.join(p.name for p in failed)}")
     done = [root / p.name for p, o, _ in results if not o.startswith("failed")]
     if done:
         path = report.report(done, out, figures=PRESETS[preset]["figures"], times=times,
