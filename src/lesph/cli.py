@@ -205,11 +205,7 @@ def cmd_bench(args) -> int:
     return 0
 
 
-def _command_line(argv) -> str:
-    return "lesph " + " ".join(sys.argv[1:] if argv is None else argv)
-
-
-def cmd_study(args, argv=None) -> int:
+def cmd_study(args) -> int:
     from .config import ConfigError
     from .report import ReportError
     from .study import StudyError, study
@@ -218,19 +214,19 @@ def cmd_study(args, argv=None) -> int:
                      schemes=args.schemes, Re=args.Re, t_end=args.t_end, jobs=args.jobs,
                      threads=args.threads, dry_run=args.dry_run, times=args.times,
                      pressure_time=args.pressure_time, references=args.reference,
-                     log=lambda m: print(m, file=sys.stderr), command=_command_line(argv))
+                     log=lambda m: print(m, file=sys.stderr), command=args.command_line)
     except (StudyError, ReportError, ConfigError, OSError) as e:
         return _fail(str(e))
 
 
-def cmd_report(args, argv=None) -> int:
+def cmd_report(args) -> int:
     from .config import ConfigError
     from .report import ReportError, report
     figs = tuple(f for f in args.figures.split(",") if f)
     try:
         path = report(args.run_dirs, args.out, figures=figs, times=args.times,
                       pressure_time=args.pressure_time, references=args.reference,
-                      command=_command_line(argv))
+                      command=args.command_line)
     except (ReportError, ConfigError, OSError) as e:
         return _fail(str(e))
     print(f"lesph: wrote {path}", file=sys.stderr)
@@ -242,9 +238,10 @@ def main(argv=None) -> int:
     if args.command is None:
         _parser().print_help()
         return EXIT_USAGE
-    if args.command in ("study", "report"):
-        return {"study": cmd_study, "report": cmd_report}[args.command](args, argv)
-    return {"run": cmd_run, "bench": cmd_bench, "cases": cmd_cases}[args.command](args)
+    # the command as typed, for the "Made by" line of study and report summaries
+    args.command_line = "lesph " + " ".join(sys.argv[1:] if argv is None else argv)
+    return {"run": cmd_run, "bench": cmd_bench, "cases": cmd_cases, "study": cmd_study,
+            "report": cmd_report}[args.command](args)
 
 
 if __name__ == "__main__":

@@ -21,7 +21,6 @@ snapshots), so figures can be redrawn without recomputing:
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -46,60 +45,35 @@ class ReportError(RuntimeError):
     """A run directory cannot be reported on (missing files, wrong case)."""
 
 
+def n_R(L_dx: int) -> float:
+    """Integer wavenumber of k_R = 2 pi/R: L/R with R = 2h = 4 dx  [spec §0.3]."""
+    return L_dx / (2.0 * SUPPORT_Q)
+
+
 @dataclass
 class Run:
-    """A finished (or partial) decaying-turbulence run directory."""
+    """A finished (or partial) decaying-turbulence run directory; ``params`` are the resolved
+    parameters of its params.toml (every key present)."""
 
     dir: Path
     params: dict
     series: dict = field(repr=False)
+    snapshots: list = field(repr=False)         # (t, relative path) of the .pvd index
 
-    @property
-    def case(self) -> dict:
-        return self.params[self.params["case"]]
-
-    @property
-    def scheme(self) -> str:
-        return self.params["scheme"]
-
-    @property
-    def Re(self) -> float:
-        return float(self.case["Re"])
-
-    @property
-    def L_dx(self) -> int:
-        return int(self.case["L_dx"])
-
-    @property
-    def seed(self) -> int:
-        return int(self.case.get("seed", 0))
-
-    @property
-    def L(self) -> float:
-        return float(self.case.get("L", 1.0))
-
-    @property
-    def U(self) -> float:
-        return float(self.case.get("U", 1.0))
-
-    @property
-    def rho0(self) -> float:
-        return float(self.case.get("rho0", 1.0))
-
-    @property
-    def R(self) -> float:
-        """Kernel radius R = 2h = 4 dx  [spec §0.3]."""
-        return SUPPORT_Q * 2.0 * self.L / self.L_dx
-
-    @property
-    def label(self) -> str:
-        return f"{LABEL.get(self.scheme, self.scheme)}, Re {self.Re:.0e}, L/Δx {self.L_dx}"
+    def __post_init__(self):
+        case = self.params[self.params["case"]]
+        self.scheme = self.params["scheme"]
+        self.Re, self.L_dx, self.seed = float(case["Re"]), int(case["L_dx"]), int(case["seed"])
+        self.L, self.U, self.rho0 = float(case["L"]), float(case["U"]), float(case["rho0"])
+        self.R = self.L / n_R(self.L_dx)
+        self.label = f"{LABEL.get(self.scheme, self.scheme)}, Re {self.Re:.0e}, L/Δx {self.L_dx}"
+        self._grid_cache = {}
 
     def times(self) -> list[float]:
-        return [t for t, _ in io.PVDIndex(self.dir / "particles.pvd").entries]
+        return [t for t, _ in self.snapshots]
 
     def snapshot(self, t: float):
-        for time, rel in io.PVDIndex(self.dir / "particles.pvd").entries:
+        for time, rel in self.snapshots:
             if abs(time - t) < 1e-9 * max(1.0, abs(t)):
                 return io.read_vtp(self.dir / rel)
         return None
@@ -108,24 +82,38 @@ class Run:
         """Field ``name`` of the snapshot at t on the L_dx^2 periodic grid (MLS, radius R);
         vectors as (2, N_g, N_g).  None when there is no snapshot at t."""
         key = (round(t, 9), name)
-        cache = self.__dict__.setdefault("_grid_cache", {})
-        if key not in cache:
+        if key not in self._grid_cache:
             snap = self.snapshot(t)
             if snap is None:
                 return None
             x, f = snap
             v = f[name][:2] if f[name].ndim == 2 else f[name]
             box = Box((0.0, 0.0), (self.L, self.L), (True, True))
-            cache[key] = mls_to_grid(x[:2], f["V"], v, box, self.L_dx, self.R)
-        return cache[key]
+            self._grid_cache[key] = mls_to_grid(x[:2], f["V"], v, box, self.L_dx, self.R)
+        return self._grid_cache[key]
+
+
+def read_columns(path) -> dict[str, np.ndarray]:
+    """Columns of a CSV written by lesph or the validation scripts (:func:`lesph.io.read_csv`):
+    float arrays, and string arrays for non-numeric columns (dt_limit)."""
+    try:
+        cols, rows = io.read_csv(path)
+    except (OSError, ValueError) as e:
+        raise ReportError(str(e)) from None
+    if not rows:
+        raise ReportError(f"{path} has no rows")
+    out = {}
+    for k, c in enumerate(cols):
+        v = [r[k] for r in rows]
+        out[c] = np.array(v, dtype=float if all(isinstance(x, float) for x in v) else str)
+    return out
 
 
 def read_series(path: Path) -> dict[str, np.ndarray]:
-    rows = list(csv.DictReader(open(path)))
-    if not rows:
-        raise ReportError(f"{path} has no rows")
-    out = {k: np.array([float(r[k]) for r in rows]) for k in rows[0] if k != "dt_limit"}
-    out["dt_limit"] = np.array([r["dt_limit"] for r in rows])
+    """A run's timeseries.csv as columns; dt_limit (binding limit names) stays strings."""
+    out = read_columns(path)
+    if "dt_limit" in out:
+        out["dt_limit"] = out["dt_limit"].astype(str)
     return out
 
 
@@ -138,7 +126,8 @@ def load_run(d) -> Run:
     if params.get("case") != "decaying_turbulence":
         raise ReportError(f"{d}: case {params.get('case')!r}; reports are for "
                           f"decaying_turbulence runs")
-    return Run(d, params, read_series(d / "timeseries.csv"))
+    return Run(d, params, read_series(d / "timeseries.csv"),
+               list(io.PVDIndex(d / "particles.pvd").entries))
 
 
 def _sorted(runs):
@@ -158,10 +147,10 @@ def slope(n, E, lo, hi) -> float:
 
 def spectrum_numbers(E, Z, L_dx) -> dict:
     n = np.arange(E.size)
-    n_R = L_dx / 4.0                         # L/R with R = 4 dx
-    band = (n > n_R / 2) & (n < n_R)
-    return {"slope_inverse": slope(n, E, 2, 5), "slope_direct": slope(n, E, 6, n_R / 2),
-            "slope_Z_direct": slope(n, Z, 6, n_R / 2),
+    n_R_ = n_R(L_dx)
+    band = (n > n_R_ / 2) & (n < n_R_)
+    return {"slope_inverse": slope(n, E, 2, 5), "slope_direct": slope(n, E, 6, n_R_ / 2),
+            "slope_Z_direct": slope(n, Z, 6, n_R_ / 2),
             "band_share": float(E[band].sum() / E[1:].sum())}
 
 
@@ -195,16 +184,14 @@ def read_reference(path) -> dict:
     """A spectral-reference series (validation/spectral/run.py *_series.csv), with its spectra
     file beside it if present."""
     path = Path(path)
-    rows = list(csv.DictReader(open(path)))
-    ref = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+    ref = read_columns(path)
     ref["name"] = path.name.replace("_series.csv", "")
     for part in ref["name"].split("_"):
         if part.startswith("Re"):
             ref["Re"] = float(part[2:])
     sp = path.with_name(path.name.replace("_series.csv", "_spectra.csv"))
     if sp.exists():
-        srows = list(csv.DictReader(open(sp)))
-        ref["spectra"] = {k: np.array([float(r[k]) for r in srows]) for k in srows[0]}
+        ref["spectra"] = read_columns(sp)
     ref["t_tr"] = transition_time(ref["t"], ref["outside_tg"])
     return ref
 
@@ -247,7 +234,7 @@ def spectra_figure(runs, times, out: Path, tag: str, reference=None) -> list[str
             fig, ax = plt.subplots(len(res), len(times), figsize=(4 * len(times),
                                    3.4 * len(res)), sharex=True, sharey=True, squeeze=False)
             for i, L_dx in enumerate(res):
-                n_R = L_dx / 4.0
+                nR = n_R(L_dx)
                 for j, t in enumerate(times):
                     a = ax[i, j]
                     for r in _sorted([r for r in rr if r.L_dx == L_dx]):
@@ -263,11 +250,11 @@ def spectra_figure(runs, times, out: Path, tag: str, reference=None) -> list[str
                         a.loglog(sp["n"][1:], sp[key][1:] / (2 * np.pi), "k", lw=0.8,
                                  label="spectral " + reference["name"].split("_")[1])
                     # guide lines anchored at n_0 (inverse range left, direct range right)
-                    ni, nd = np.linspace(1, N0, 10), np.linspace(N0, n_R, 10)
+                    ni, nd = np.linspace(1, N0, 10), np.linspace(N0, nR, 10)
                     lvl = 1e-2 if q == 0 else 1.0
                     a.loglog(ni, lvl * (ni / N0) ** guides[0][0], "--", color=guides[0][1], lw=1)
                     a.loglog(nd, lvl * (nd / N0) ** guides[1][0], "--", color=guides[1][1], lw=1)
-                    a.axvline(n_R, color="k", lw=0.8, ls=":")
+                    a.axvline(nR, color="k", lw=0.8, ls=":")
                     a.set_xlim(0.8, 0.6 * max(res))      # the SPH grids' Nyquist range
                     a.set_title(f"L/Δx = {L_dx}, tU/L = {t:g}", fontsize=9)
                     if q == 0:
@@ -362,7 +349,7 @@ def pressure_figure(runs, t: float, out: Path, tag: str) -> list[str]:
                     a.set_title(f"{LABEL.get(s, s)}, Re = {Re:.0e}: no snapshot at t = {t:g}",
                                 fontsize=8)
                     continue
-                share = variance_share_above(np.nan_to_num(g[s]), L_dx / 8.0)
+                share = variance_share_above(np.nan_to_num(g[s]), n_R(L_dx) / 2)
                 im = a.imshow(g[s].T, origin="lower", extent=(0, 1, 0, 1), cmap="RdBu_r",
                               vmin=-vmax, vmax=vmax)
                 a.set_title(f"{LABEL.get(s, s)}, Re = {Re:.0e}\nnoise share {share:.2g}",

@@ -108,15 +108,13 @@ def _get(d: dict, dotted: str):
     return d
 
 
-def run_point(p: Point, root: Path, t_end: float, threads: int, log=print) -> tuple[str, float]:
-    """Run (or resume) one point in its own ``lesph run`` process; returns (outcome, wall s)."""
+def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
+              log=print) -> tuple[str, float]:
+    """Run (or resume) one point of :func:`status` ``st`` ('new', 'partial' or 'done') in its
+    own ``lesph run`` process; returns (outcome, wall s)."""
     d = root / p.name
-    params = resolve(p.raw(t_end, threads))
-    st = status(d, params)
     if st == "done":
         return "reused", 0.0
-    if st == "stale":
-        raise StudyError(f"{d} was started but has no checkpoint to continue from; remove it")
     # not --quiet: the run log gets a progress line every output.log_every wall seconds
     base = [sys.executable, "-m", "lesph.cli", "run"]
     if st == "partial":
@@ -149,20 +147,24 @@ def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_e
         raise StudyError(f"--jobs {jobs}: at least 1")
     pts = points(preset, L_dx, seeds, schemes, Re)
     root = Path(out) / "runs"
+    states = {}
     for p in pts:                         # check every point before starting any run
         try:
-            resolve(p.raw(t_end, threads))
+            params = resolve(p.raw(t_end, threads))
         except ConfigError as e:
             raise StudyError(f"{p.name}: {e}") from None
+        states[p] = status(root / p.name, params)         # refuses a mismatching directory
     if dry_run:
         for p in pts:
-            d = root / p.name
-            log(f"{p.name}: {status(d, resolve(p.raw(t_end, threads)))}")
+            log(f"{p.name}: {states[p]}")
         return 0
     for p in pts:
-        status(root / p.name, resolve(p.raw(t_end, threads)))   # refuse mismatches up front
+        if states[p] == "stale":
+            raise StudyError(f"{root / p.name} was started but has no checkpoint to continue "
+                             f"from; remove it")
     with ThreadPoolExecutor(jobs) as pool:
-        results = list(pool.map(lambda p: (p, *run_point(p, root, t_end, threads, log)), pts))
+        results = list(pool.map(
+            lambda p: (p, *run_point(p, states[p], root, t_end, threads, log)), pts))
     failed = [p for p, outcome, _ in results if outcome.startswith("failed")]
     reused = [p.name for p, outcome, _ in results if outcome == "reused"]
     if reused:

@@ -134,6 +134,7 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
         # budget sums over j: d rho_i/dt of the density terms, u_i . a_i of the momentum terms
         e_cont = e_cshift = e_flux = e_diff = 0.0
         k_pres = k_visc = k_turb = k_smom = k_divc = 0.0
+        u2_i = dot(ui, ui)
         for k in range(P.nnbr[i]):
             j = nbr[i, k]
             x_ji = disp(xi, load(x, j), L, per)
@@ -198,13 +199,13 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
                 acc = axpy(c_j, uj, acc)
                 cu_i += c_i
                 if BUDGET:
-                    k_smom += c_j * dot(ui, uj) + c_i * dot(ui, ui)
+                    k_smom += c_j * dot(ui, uj) + c_i * u2_i
             if DIV_CORRECTION:
                 cd = shifting_divergence_correction_ij(P.rho0, rho_i,
                                                        dot(axpy(-1.0, dui, duj), gradW), V_j)
                 cu_i += cd
                 if BUDGET:
-                    k_divc += cd * dot(ui, ui)
+                    k_divc += cd * u2_i
         O.drho[i] = drho
         store(O.acc, i, axpy(cu_i, ui, acc))
         if BUDGET:
