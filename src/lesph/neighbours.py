@@ -176,6 +176,8 @@ class NeighbourList:
         self.count = np.zeros(0, dtype=np.int32)
         self.x_build = None
         self.builds = 0
+        self._within = None        # compacted table (see within)
+        self._within_cap = 0
 
     def sort(self, x: np.ndarray):
         """Cell permutation of the particles: (order, cell_start, coords)."""
@@ -213,6 +215,37 @@ class NeighbourList:
         self.build(np.ascontiguousarray(x[:, order]),
                    (np.arange(x.shape[1]), cell_start, np.ascontiguousarray(coords[:, order])))
         return order
+
+    def within(self, x: np.ndarray, radius: float):
+        """(nbr, count): the table compacted to the pairs closer than ``radius`` (at most the
+        table's own radius) at positions ``x``, row order kept.
+
+        The pair loops then run over exactly the kernel's support: no data-dependent branch
+        on the cutoff, so LLVM vectorises them (and a skin no longer costs a mispredicted
+        branch per candidate).  The compacted rows are stored with their own capacity,
+        regrown on overflow like the table's."""
+        from . import operators
+        from .backends import cpu
+        if radius > self.rc:
+            raise ValueError(f"within radius {radius:g} exceeds the table's {self.rc:g}")
+        n = x.shape[1]
+        if self._within is None or self._within[1].shape[0] != n:
+            # expected fill (radius / rc)^DIM of the table's capacity, plus margin
+            frac = (radius / self.rc) ** x.shape[0]
+            self._within_cap = max(8, min(self.cap, int(1.15 * frac * self.cap) + 8))
+            self._within = None
+        while True:
+            if self._within is None:
+                self._within = operators.WithinOut(
+                    np.empty((n, self._within_cap), dtype=np.int32), np.empty(n, dtype=np.int32))
+            cpu.launch(operators.within_body(x.shape[0]), n,
+                       operators.WithinIn(x, self.nbr, self.count, self.length, self.per,
+                                          0.0, 0.0, radius * radius), self._within)
+            mx = int(self._within.nnbr.max()) if n else 0
+            if mx <= self._within_cap:
+                return self._within
+            self._within_cap = min(self.cap, int(mx * 1.2) + 4)
+            self._within = None
 
     def valid(self, x: np.ndarray) -> bool:
         """True while every particle is within skin/2 of where the table was built."""

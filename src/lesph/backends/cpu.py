@@ -34,10 +34,16 @@ def _source_hash() -> str:
 
 SOURCE_HASH = _source_hash()
 
-# LLVM fast-math flags for the bodies: signed zeros ignored, fused
-# multiply-add, reciprocal approximations.  'reassoc' is deliberately absent, so every sum keeps
-# its order and results stay bitwise independent of the thread count.
-FASTMATH = {"nsz", "contract", "arcp", "afn"}
+# LLVM fast-math flags for the bodies: signed zeros ignored, fused multiply-add, reciprocal
+# approximations, and reassociation, which lets LLVM vectorise the neighbour loops (a sum over
+# j becomes interleaved partial sums, with gathers; see benchmarks/README.md).  Results stay
+# bitwise independent of the thread count and run to run: the order of particle i's sum is
+# fixed at compile time by the loop's shape and i's neighbour count, never by which thread
+# runs i or how the range is chunked (the prange loop calls the body once per i and is not
+# itself vectorised: it contains the neighbour loop).  What reassociation gives up is the
+# operation order as written: pair terms antisymmetric as formulas are antisymmetric to
+# round-off, not bitwise.
+FASTMATH = {"nsz", "contract", "arcp", "afn", "reassoc"}
 
 
 class _KeyedCache(FunctionCache):

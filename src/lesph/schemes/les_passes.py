@@ -37,7 +37,7 @@ from ..physics.timestep import dt_viscous
 from ..vec import vector_ops
 from .base import Rates, Scheme
 
-Pass1In = operators.inputs("Pass1In", "u rho V C_S C_delta ell Ma c0 U_max R_pst n_pst W_dx",
+Pass1In = operators.inputs("Pass1In", "u rho V C_S C_delta ell Ma c0 U_max R_pst W_dx",
                            __name__)
 Pass1Out = namedtuple("Pass1Out", "gL D_norm nu_t nu_delta du")
 Pass2In = operators.inputs("Pass2In", "u du rho p V gL nu_t nu_delta rho0 nu K", __name__)
@@ -51,7 +51,9 @@ BUDGET_TERMS = PASS2_TERMS + ("continuity_shift",)
 
 
 @lru_cache(maxsize=None)
-def pass1_body(DIM, SHIFTING, RENORMALISED_PSI):
+def pass1_body(DIM, SHIFTING, RENORMALISED_PSI, N_PST=4):
+    """N_PST: the exponent n of the shifting weight, a compile-time constant so that
+    (W/W(dx))^n is a few multiplications in a vectorisable loop (not a pow() call)."""
     v = vector_ops(DIM)
     load, tup, store, zero, disp, dot, scale, axpy = (
         v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
@@ -60,7 +62,7 @@ def pass1_body(DIM, SHIFTING, RENORMALISED_PSI):
     W = kernels.wendland_c2_W
     F = kernels.wendland_c2_F
 
-    @cpu.body(f"DIM={DIM},shifting={SHIFTING},renormalised_psi={RENORMALISED_PSI}")
+    @cpu.body(f"DIM={DIM},shifting={SHIFTING},renormalised_psi={RENORMALISED_PSI},n_pst={N_PST}")
     def body(i, P, O):
         x, nbr, u, rho, V = P.x, P.nbr, P.u, P.rho, P.V
         L, per = tup(P.L), tup(P.per)
@@ -86,7 +88,7 @@ def pass1_body(DIM, SHIFTING, RENORMALISED_PSI):
             if RENORMALISED_PSI:
                 grho = axpy(gradient_weight_ij(rho_i, rho[j], V_j), gradW, grho)
             if SHIFTING:
-                S = axpy(shifting_weight_ij(W(r, h, alpha), P.W_dx, P.R_pst, P.n_pst) * V_j,
+                S = axpy(shifting_weight_ij(W(r, h, alpha), P.W_dx, P.R_pst, N_PST) * V_j,
                          gradW, S)
         Li = inverse(B, operators.DET_TINY)
         # renormalised velocity gradient G = Gr L^T, G[a,b] = sum_j (u_j-u_i)_a (L grad W)_b V_j
@@ -227,8 +229,9 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
 class LESPasses:
     """Runs pass 1 and pass 2 for a delta-LES scheme; owns the per-particle work arrays."""
 
-    def __init__(self, dim, shifting: bool, renormalised_psi: bool):
+    def __init__(self, dim, shifting: bool, renormalised_psi: bool, n_pst: int = 4):
         self.dim = dim
+        self.n_pst = int(n_pst)
         self.shifting = shifting
         self.renormalised_psi = renormalised_psi
         self.n = None
@@ -247,7 +250,7 @@ class LESPasses:
         n = u.shape[1]
         budget = bool(budget)
         o1, o2 = self._work(n, budget)
-        cpu.launch(pass1_body(self.dim, self.shifting, self.renormalised_psi), n,
+        cpu.launch(pass1_body(self.dim, self.shifting, self.renormalised_psi, self.n_pst), n,
                    Pass1In(*geo, u, rho, V, *consts1), o1)
         flags = tuple(t in terms for t in PASS2_TERMS)
         cpu.launch(pass2_body(self.dim, self.shifting, flags, budget), n,
@@ -271,7 +274,8 @@ class DeltaLESBase(Scheme):
         s = setup
         self.K = 2.0 * (s.dim + 2)                      # K = 2(d + 2)  [Headway eq. 18]
         self.ell = kernels.SUPPORT_Q * s.h              # ell = kernel radius R  [spec §0.3]
-        self.passes = LESPasses(s.dim, self.SHIFTING, self.RENORMALISED_PSI)
+        self.passes = LESPasses(s.dim, self.SHIFTING, self.RENORMALISED_PSI,
+                                params.get("n_pst", 4))
         self.last = None
 
     def rhs(self, x, u, rho, m, nlist, terms=None):
@@ -281,7 +285,7 @@ class DeltaLESBase(Scheme):
         prm = self.params
         W_dx = kernels.wendland_c2_W(s.dx, s.h, kernels.alpha_d(s.dim, s.h))
         consts1 = (prm["C_S"], prm["C_delta"], self.ell, s.U / s.c0, s.c0, s.U,
-                   prm.get("R_pst", 0.0), float(prm.get("n_pst", 4)), W_dx)
+                   prm.get("R_pst", 0.0), W_dx)
         consts2 = (s.rho0, s.nu, self.K)
         o1, o2 = self.passes.run(operators.geometry(x, nlist, s.h), u, rho, p, V, consts1,
                                  consts2, terms, self.budget)
