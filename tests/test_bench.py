@@ -17,9 +17,37 @@ def test_bench_command_writes_json(tmp_path):
         assert res[k] > 0, k
     assert res["us_per_particle_step"] > res["us_per_particle_rhs"]   # a step holds 4 RHS
     assert "576" in r.stdout
+    # the stage breakdown accounts for the whole step: every kernel of the scheme is timed
+    st = res["stage_us_per_particle_per_step"]
+    assert {"neighbours", "base.eos_body", "operators.within_body", "operators.gradient_body",
+            "delta_sph.pass2_body", "other"} <= set(st), st
+    assert abs(sum(st.values()) - res["us_per_particle_step"]) < 1e-9 * res["us_per_particle_step"]
+    kernels = sum(v for k, v in st.items() if k not in ("neighbours", "other"))
+    assert 0.5 * res["us_per_particle_step"] < kernels < res["us_per_particle_step"]
+    assert (tmp_path / "b.png").stat().st_size > 10_000          # the cost-per-particle plot
+
+
+def test_bench_3d_and_several_schemes(tmp_path):
+    out = tmp_path / "b3.json"
+    r = subprocess.run([sys.executable, "-m", "lesph", "bench", "--dim", "3", "--scheme",
+                        "ql_delta_les,sps", "--sizes", "16", "--threads", "1", "--repeats", "1",
+                        "--json", str(out), "--plot", str(tmp_path / "p.png")],
+                       capture_output=True, text=True, timeout=900)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert [(x["scheme"], x["dim"], x["N"]) for x in doc["results"]] == \
+        [("ql_delta_les", 3, 4096), ("sps", 3, 4096)]
+    assert (tmp_path / "p.png").exists()
 
 
 def test_bench_rejects_bad_sizes(tmp_path):
     r = subprocess.run([sys.executable, "-m", "lesph", "bench", "--sizes", "8"],
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2 and "lesph: error: --sizes" in r.stderr
+
+
+def test_bench_rejects_unknown_scheme(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "lesph", "bench", "--scheme", "delta_sph,nope"],
+                       capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2 and "unknown scheme 'nope'" in r.stderr
+    assert not (tmp_path / "bench.json").exists()

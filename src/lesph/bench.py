@@ -1,11 +1,14 @@
 """``lesph bench``: cost of the right-hand side (RHS) and of the RK4 step, per particle.
 
-Each (size, threads) point runs in its own process so that its peak memory is its own.  The
-case is the seed's 8 x 8 Taylor-Green array at Re = 10^4 with L/dx particles per side on a
-lattice perturbed by +-0.3 dx (see PERTURB).  Reported per particle: microseconds of wall time per RHS and per step (medians over
-``repeats`` RK4 steps, timed inside the steps), microseconds x threads ("core-microseconds"), the share of the step spent in the
-neighbour search (cell sort + reordering + table build), and peak resident memory above the
-baseline of an interpreter with the kernels compiled.
+Each (scheme, size, threads) point runs in its own process so that its peak memory is its own.
+The 2D case is the seed's 8 x 8 Taylor-Green array at Re = 10^4, the 3D case the Taylor-Green
+vortex (2^3 cells), both with L/dx particles per side on a lattice perturbed by +-0.3 dx (see
+PERTURB).  Reported per particle: microseconds of wall time per RHS and per step (RHS: median
+over the evaluations; step: mean over ``repeats``-many RK4 steps, neighbour rebuilds included),
+microseconds x threads ("core-microseconds"), the per-step breakdown by stage (neighbour search,
+each kernel body as timed by :data:`lesph.backends.cpu.STAGE_SECONDS`, and the NumPy work
+between kernels), and peak resident memory above the baseline of an interpreter with the
+kernels compiled.
 """
 
 from __future__ import annotations
@@ -34,50 +37,68 @@ def _peak_bytes() -> int:
 PERTURB = 0.3
 
 
-def _params(scheme: str, L_dx: int, threads: int):
+CASES = {2: "taylor_green", 3: "taylor_green_3d"}
+WARM_L_DX = {2: 24, 3: 16}        # the smallest case that compiles every kernel
+
+
+def _params(scheme: str, L_dx: int, threads: int, dim: int = 2):
     from .runconfig import resolve
-    return resolve({"case": "taylor_green", "scheme": scheme,
-                    "taylor_green": {"cells": 8, "Re": 1e4, "L_dx": L_dx, "perturb": PERTURB},
+    case = CASES[dim]
+    return resolve({"case": case, "scheme": scheme,
+                    case: {"cells": 8 if dim == 2 else 2, "Re": 1e4, "L_dx": L_dx,
+                           "perturb": PERTURB},
                     "numerics": {"threads": threads}})
 
 
-def measure(scheme: str, L_dx: int, threads: int, repeats: int) -> dict:
+def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) -> dict:
     """Timings for one size in this process (call in a fresh process for memory figures)."""
+    from .backends import cpu
     from .simulation import Simulation
     # compile everything on a tiny case first, then take the memory baseline
-    warm = Simulation(_params(scheme, 24, threads))
+    warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim))
     warm.initialise()
     warm.step()
     del warm
     base = _rss_bytes()
-    sim = Simulation(_params(scheme, L_dx, threads))
+    sim = Simulation(_params(scheme, L_dx, threads, dim))
     sim.initialise()
     n = sim.state.n
     sim.step()
 
     # every figure is measured inside real RK4 steps (stage arrays, cache state and
-    # neighbour rebuilds as in production); step and neighbour times are means over the steps
-    # (a rebuild happens every few steps), the RHS time is the median per evaluation
+    # neighbour rebuilds as in production); step, neighbour and stage times are means over
+    # the steps (a rebuild happens every few steps), the RHS time is the median per evaluation
     steps = max(2 * repeats, 6, int(1e6 // n))   # >= ~1e6 particle-steps per figure
     per_step = []
     for _ in range(steps):
         t0 = dict(sim.timers)
+        s0 = dict(cpu.STAGE_SECONDS)
         e0, b0 = sim.rhs_evals, sim.nlist.builds
         sim.step()
         per_step.append({k: sim.timers[k] - t0[k] for k in t0} |
-                        {"rhs_evals": sim.rhs_evals - e0, "builds": sim.nlist.builds - b0})
+                        {"rhs_evals": sim.rhs_evals - e0, "builds": sim.nlist.builds - b0,
+                         "stages": {k: v - s0.get(k, 0.0)
+                                    for k, v in cpu.STAGE_SECONDS.items()}})
     t_step = float(np.mean([p["step"] for p in per_step]))
     t_rhs = float(np.median([p["rhs"] / p["rhs_evals"] for p in per_step]))
     t_nbr = float(np.mean([p["neighbours"] for p in per_step]))
     builds_per_step = float(np.mean([p["builds"] for p in per_step]))
-    peak = _peak_bytes() - base
     us = 1e6 / n
+    # per-step breakdown: neighbour search (sort, reorder, build, skin check), every kernel
+    # stage (the RHS passes and the pointwise bodies), and the rest (RK4 stage updates and
+    # wrapping, dt, health checks: NumPy work between kernels)
+    stages = {"neighbours": t_nbr * us}
+    for k in sorted(per_step[0]["stages"]):
+        stages[k] = float(np.mean([p["stages"].get(k, 0.0) for p in per_step])) * us
+    stages["other"] = t_step * us - sum(stages.values())
+    peak = _peak_bytes() - base
     return {
-        "scheme": scheme, "L_dx": L_dx, "N": n, "threads": sim.threads,
+        "scheme": scheme, "dim": dim, "L_dx": L_dx, "N": n, "threads": sim.threads,
         "us_per_particle_rhs": t_rhs * us, "us_per_particle_step": t_step * us,
         "core_us_per_particle_rhs": t_rhs * us * sim.threads,
         "core_us_per_particle_step": t_step * us * sim.threads,
         "us_per_particle_neighbours_per_step": t_nbr * us,
+        "stage_us_per_particle_per_step": stages,
         "neighbour_builds_per_step": builds_per_step,
         "neighbour_share_of_step": t_nbr / t_step,
         "mean_neighbours": float(sim.nlist.count.mean()),
@@ -86,37 +107,77 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int) -> dict:
     }
 
 
-def run_bench(scheme: str, sizes, threads, repeats: int, json_path: str) -> list[dict]:
+def _short(stage: str) -> str:
+    """'les_passes.pass1_body' -> 'pass1'; 'operators.within_body' -> 'within'."""
+    return stage.rsplit(".", 1)[-1].removesuffix("_body")
+
+
+def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 2,
+              plot_path: str | None = None) -> list[dict]:
+    """Run every (scheme, L/dx, threads) point in its own process; print a table, write the
+    JSON document and the cost-per-particle plot."""
     import numba
     results = []
-    hdr = (f"{'N':>8} {'thr':>3} {'us/p RHS':>9} {'us/p step':>9} {'core-us/p RHS':>13} "
-           f"{'nbr share':>9} {'builds/step':>11} {'B/particle':>10}")
-    print(f"lesph bench: scheme {scheme}, 8x8 Taylor-Green, Re 1e4, lattice perturbed by "
-          f"+-{PERTURB} dx; "
-          f"load average {os.getloadavg()[0]:.2f}")
-    print(hdr)
-    for L_dx in sizes:
-        for thr in threads:
-            thr = thr or numba.config.NUMBA_NUM_THREADS
-            cmd = [sys.executable, "-m", "lesph.bench", scheme, str(L_dx), str(thr), str(repeats)]
-            r = subprocess.run(cmd, capture_output=True, text=True)
-            if r.returncode != 0:
-                raise RuntimeError(f"benchmark worker failed for L/dx={L_dx}: {r.stderr.strip()}")
-            res = json.loads(r.stdout.strip().splitlines()[-1])
-            results.append(res)
-            print(f"{res['N']:>8} {res['threads']:>3} {res['us_per_particle_rhs']:>9.3f} "
-                  f"{res['us_per_particle_step']:>9.3f} {res['core_us_per_particle_rhs']:>13.3f} "
-                  f"{res['neighbour_share_of_step']:>9.1%} {res['neighbour_builds_per_step']:>11.2f} "
-                  f"{res['peak_bytes_per_particle']:>10.0f}", flush=True)
+    print(f"lesph bench: {dim}D Taylor-Green ({'8x8 array' if dim == 2 else '2^3 cells'}), "
+          f"Re 1e4, lattice perturbed by +-{PERTURB} dx; load average {os.getloadavg()[0]:.2f}")
+    print(f"{'scheme':>13} {'N':>8} {'thr':>3} {'us/p RHS':>9} {'us/p step':>9} "
+          f"{'core-us/p RHS':>13} {'builds/step':>11} {'B/particle':>10}   stages (us/p/step)")
+    for scheme in schemes:
+        for L_dx in sizes:
+            for thr in threads:
+                thr = thr or numba.config.NUMBA_NUM_THREADS
+                cmd = [sys.executable, "-m", "lesph.bench", scheme, str(L_dx), str(thr),
+                       str(repeats), str(dim)]
+                r = subprocess.run(cmd, capture_output=True, text=True)
+                if r.returncode != 0:
+                    raise RuntimeError(f"benchmark worker failed for {scheme}, L/dx={L_dx}: "
+                                       f"{r.stderr.strip()}")
+                res = json.loads(r.stdout.strip().splitlines()[-1])
+                results.append(res)
+                st = "  ".join(f"{_short(k)} {v:.2f}"
+                               for k, v in res["stage_us_per_particle_per_step"].items())
+                print(f"{scheme:>13} {res['N']:>8} {res['threads']:>3} "
+                      f"{res['us_per_particle_rhs']:>9.3f} {res['us_per_particle_step']:>9.3f} "
+                      f"{res['core_us_per_particle_rhs']:>13.3f} "
+                      f"{res['neighbour_builds_per_step']:>11.2f} "
+                      f"{res['peak_bytes_per_particle']:>10.0f}   {st}", flush=True)
     from .simulation import versions
-    doc = {"benchmark": "lesph bench", "scheme": scheme, "repeats": repeats,
-           "versions": versions(), "results": results}
+    doc = {"benchmark": "lesph bench", "dim": dim, "schemes": list(schemes), "repeats": repeats,
+           "perturb_dx": PERTURB, "versions": versions(), "results": results}
     from .io import atomic_write_text
     atomic_write_text(json_path, json.dumps(doc, indent=2) + "\n")
     print(f"wrote {json_path}")
+    if plot_path:
+        plot(results, plot_path)
+        print(f"wrote {plot_path}")
     return results
 
 
+def plot(results: list[dict], path: str) -> None:
+    """Core-microseconds per particle per RHS against N, one line per (scheme, threads)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    keys = sorted({(r["scheme"], r["dim"], r["threads"]) for r in results})
+    for scheme, dim, thr in keys:
+        pts = sorted((r["N"], r["core_us_per_particle_rhs"]) for r in results
+                     if (r["scheme"], r["dim"], r["threads"]) == (scheme, dim, thr))
+        ax.plot(*zip(*pts), "o-" if thr == 1 else "s--",
+                label=f"{scheme} {dim}D, {thr} thread{'s' if thr > 1 else ''}")
+    ax.set_xscale("log")
+    ax.set_xlabel("N (particles)")
+    ax.set_ylabel("µs·core per particle per RHS")
+    ax.set_ylim(bottom=0)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title("lesph bench: cost per particle (flat = linear scaling)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
 if __name__ == "__main__":
-    scheme, L_dx, thr, rep = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
-    print(json.dumps(measure(scheme, L_dx, thr, rep)))
+    scheme, L_dx, thr, rep, dim = (sys.argv[1], int(sys.argv[2]), int(sys.argv[3]),
+                                   int(sys.argv[4]), int(sys.argv[5]))
+    print(json.dumps(measure(scheme, L_dx, thr, rep, dim)))

@@ -49,12 +49,17 @@ def _parser() -> argparse.ArgumentParser:
                    "checkpoint")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     b = sub.add_parser("bench", help="time the right-hand side and the step")
-    b.add_argument("--scheme", default="delta_sph")
+    b.add_argument("--scheme", default="delta_sph",
+                   help="scheme, comma-separated schemes, or 'all' (default delta_sph)")
+    b.add_argument("--dim", type=int, default=2, choices=(2, 3),
+                   help="2: 8x8 Taylor-Green array; 3: 3D Taylor-Green vortex (default 2)")
     b.add_argument("--sizes", default="150,300,600",
-                   help="comma-separated L/dx values (N = (L/dx)^2); default 150,300,600")
+                   help="comma-separated L/dx values (N = (L/dx)^DIM); default 150,300,600")
     b.add_argument("--threads", default="1,all", help="thread counts, e.g. 1,2 or 1,all")
     b.add_argument("--repeats", type=int, default=5, help="timed repetitions (median is kept)")
     b.add_argument("--json", default="bench.json", help="JSON output file")
+    b.add_argument("--plot", help="cost-per-particle plot (PNG; default: the JSON name with "
+                   ".png)")
     sub.add_parser("cases", help="list built-in cases, schemes and their parameters")
     from .study import PRESETS
     st = sub.add_parser("study", help="run the seed's decaying-turbulence matrix (resumable) "
@@ -198,10 +203,13 @@ def cmd_bench(args) -> int:
     if args.repeats < 1:
         return _fail("--repeats: must be >= 1")
     from .schemes import SCHEMES
-    if args.scheme not in SCHEMES:
-        return _fail(f"--scheme: unknown scheme {args.scheme!r}; available: "
-                     f"{', '.join(sorted(SCHEMES))}")
-    run_bench(args.scheme, sizes, threads, args.repeats, args.json)
+    schemes = sorted(SCHEMES) if args.scheme == "all" else args.scheme.split(",")
+    for s in schemes:
+        if s not in SCHEMES:
+            return _fail(f"--scheme: unknown scheme {s!r}; available: "
+                         f"{', '.join(sorted(SCHEMES))} or all")
+    plot = args.plot or str(Path(args.json).with_suffix(".png"))
+    run_bench(schemes, sizes, threads, args.repeats, args.json, args.dim, plot)
     return 0
 
 

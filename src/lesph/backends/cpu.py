@@ -16,6 +16,7 @@ covers the launcher's file).
 from __future__ import annotations
 
 import hashlib
+import time
 from functools import lru_cache
 from pathlib import Path
 
@@ -90,6 +91,8 @@ def body(spec: str = ""):
     def deco(f):
         d = nb.njit(fastmath=FASTMATH)(f)
         d.lesph_key = f"{f.__module__}.{f.__qualname__}|{spec}"
+        # stage name for timings: module and factory, e.g. "les_passes.pass1_body"
+        d.lesph_stage = f"{f.__module__.rsplit('.', 1)[-1]}.{f.__qualname__.split('.')[0]}"
         return d
     return deco
 
@@ -108,8 +111,16 @@ def launcher(body):
     return d
 
 
+# wall seconds spent in each stage (body factory), accumulated by launch: the per-stage
+# breakdown of ``lesph bench`` (a clock read per launch, a few per right-hand side)
+STAGE_SECONDS: dict[str, float] = {}
+
+
 def launch(body, n, P, O):
+    t0 = time.perf_counter()
     launcher(body)(n, P, O)
+    STAGE_SECONDS[body.lesph_stage] = (STAGE_SECONDS.get(body.lesph_stage, 0.0)
+                                       + time.perf_counter() - t0)
 
 
 def set_threads(n: int) -> int:

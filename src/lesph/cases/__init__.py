@@ -1,7 +1,7 @@
 """Built-in cases.  Each module defines NAME, DOC, PARAMS (Param specs), DEFAULTS (for the other
 sections), ``setup(params) -> Setup`` and ``particles(params, setup) -> Particles``."""
 
-from . import decaying_turbulence, taylor_green
+from . import decaying_turbulence, taylor_green, taylor_green_3d
 
-CASES = {m.NAME: m for m in (taylor_green, decaying_turbulence)}
+CASES = {m.NAME: m for m in (taylor_green, taylor_green_3d, decaying_turbulence)}
 DEFAULT_CASE = taylor_green.NAME
