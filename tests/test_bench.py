@@ -19,10 +19,12 @@ def test_bench_command_writes_json(tmp_path):
     assert "576" in r.stdout
     # the stage breakdown accounts for the whole step: every kernel of the scheme is timed
     st = res["stage_us_per_particle_per_step"]
-    assert {"neighbours", "base.eos_body", "operators.within_body", "operators.gradient_body",
-            "delta_sph.pass2_body", "other"} <= set(st), st
+    assert {"neighbours.sort_reorder_check", "neighbours.build_body", "base.eos_body",
+            "operators.gradient_body", "delta_sph.pass2_body", "other"} <= set(st), st
     assert abs(sum(st.values()) - res["us_per_particle_step"]) < 1e-9 * res["us_per_particle_step"]
-    kernels = sum(v for k, v in st.items() if k not in ("neighbours", "other"))
+    assert all(v >= 0 for k, v in st.items() if k != "other"), st
+    kernels = sum(v for k, v in st.items()
+                  if k not in ("neighbours.sort_reorder_check", "neighbours.build_body", "other"))
     assert 0.5 * res["us_per_particle_step"] < kernels < res["us_per_particle_step"]
     assert (tmp_path / "b.png").stat().st_size > 10_000          # the cost-per-particle plot
 

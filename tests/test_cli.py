@@ -163,8 +163,8 @@ BAD_INPUTS = [
      ["taylor_green.L_dx", "must be >=", "got 0"], {}),
     ("resolution-too-small", None, ["--set", "taylor_green.L_dx=8"],
      ["taylor_green.L_dx", "must be >=", "three cells", "got 8"], {}),
-    ("resolution-15-default-skin", None, ["--set", "taylor_green.L_dx=15"],
-     ["taylor_green.L_dx", "must be >= 16", "numerics.neighbour_skin = 1", "got 15"], {}),
+    ("resolution-13-default-skin", None, ["--set", "taylor_green.L_dx=13"],
+     ["taylor_green.L_dx", "must be >= 14", "numerics.neighbour_skin = 0.5", "got 13"], {}),
     ("resolution-too-small-for-skin", None, ["--set", "taylor_green.L_dx=20",
                                              "--set", "numerics.neighbour_skin=4"],
      ["taylor_green.L_dx", "must be >= 25", "got 20"], {}),
@@ -344,7 +344,7 @@ def test_restart_skips_a_corrupt_newest_checkpoint(run_copy):
     ("taylor_green.Re=5", "taylor_green.Re"),
     ("time.dt=0.001", "time.dt"),
     ("scheme=foo", "scheme"),
-    ("numerics.neighbour_skin=0.5", "numerics.neighbour_skin"),
+    ("numerics.energy_budget=false", "numerics.energy_budget"),
 ])
 def test_restart_rejects_non_overridable_key(run_copy, override, key):
     before = tree(run_copy.parent)

@@ -38,3 +38,16 @@ def test_inputs_not_modified_and_first_rates_reused():
     RK4().step(x, u, rho, 0.1, rhs, lambda y: None, first_rates=k1)
     assert calls == [0, 1, 2, 3]
     assert np.array_equal(x, x0) and np.array_equal(u, u0)
+
+
+def test_tableau_using_older_stages_is_refused():
+    import pytest
+    from lesph.integrators import RungeKutta
+    class Heun3(RungeKutta):              # only the previous stage's rates: accepted
+        A = ((), (1.0 / 3.0,), (0.0, 2.0 / 3.0))
+        b = (0.25, 0.0, 0.75)
+    assert Heun3().stages == 3
+    with pytest.raises(TypeError, match="previous stage"):
+        class Bad(RungeKutta):            # noqa: F841  (stage 2 uses k_0)
+            A = ((), (0.5,), (0.25, 0.25))
+            b = (0.2, 0.3, 0.5)

@@ -67,6 +67,23 @@ def test_restart_bitwise(tmp_path, skin):
         assert one.series[-1][k] == two.series[-1][k], c
 
 
+def test_restart_may_change_the_skin(tmp_path):
+    """The skin decides which pairs beyond R are listed, not the pairs used: a restart with
+    another skin continues the same solution (to round-off: the cell grid, hence the particle
+    and neighbour order, differs)."""
+    n = 13
+    one = start(tg_params(time__max_steps=2 * n, numerics__neighbour_skin=1.0),
+                tmp_path / "one", progress=False)
+    half = tmp_path / "half"
+    start(tg_params(time__max_steps=n, numerics__neighbour_skin=1.0), half, progress=False)
+    two = restart(half, {"time.max_steps": 2 * n, "numerics.neighbour_skin": 0.25},
+                  progress=False)
+    assert two.nlist.skin == 0.25 * two.setup.dx and two.step_count == 2 * n
+    a, b = state_of(one), state_of(two)
+    for k in a:
+        assert np.abs(a[k] - b[k]).max() <= 1e-12 * np.abs(a[k]).max(), k
+
+
 def test_thread_count_bitwise():
     import numba
     if numba.config.NUMBA_NUM_THREADS < 2:

@@ -87,9 +87,11 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
     # per-step breakdown: neighbour search (sort, reorder, build, skin check), every kernel
     # stage (the RHS passes and the pointwise bodies), and the rest (RK4 stage updates and
     # wrapping, dt, health checks: NumPy work between kernels)
-    stages = {"neighbours": t_nbr * us}
-    for k in sorted(per_step[0]["stages"]):
-        stages[k] = float(np.mean([p["stages"].get(k, 0.0) for p in per_step])) * us
+    kern = {k: float(np.mean([p["stages"].get(k, 0.0) for p in per_step])) * us
+            for k in sorted(per_step[0]["stages"])}
+    # the table build kernel runs inside the neighbour timer: list it once, as its own stage
+    stages = {"neighbours.sort_reorder_check":
+              t_nbr * us - kern.get("neighbours.build_body", 0.0)} | kern
     stages["other"] = t_step * us - sum(stages.values())
     peak = _peak_bytes() - base
     return {

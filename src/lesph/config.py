@@ -99,7 +99,9 @@ OUTPUT = {
 
 NUMERICS = {
     "threads": Param(int, 0, "worker threads (0 = all cores)", lo=0),
-    "neighbour_skin": Param(float, 1.0, "Verlet skin in units of dx (0 = rebuild the list at "
+    # 0.5: as fast per step as 1.0 with the vectorised pair loops, and a 1.5x smaller table
+    # (benchmarks/README.md, "skin")
+    "neighbour_skin": Param(float, 0.5, "Verlet skin in units of dx (0 = rebuild the list at "
                             "every right-hand side)", lo=0.0, hi=4.0),
     "rho_band": Param(float, 0.2, "blow-up if |rho/rho0 - 1| exceeds this", lo=0.0,
                       lo_open=True, hi=1.0),

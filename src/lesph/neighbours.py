@@ -23,10 +23,15 @@ Cells are numbered x-fastest: ``c = cx + nx (cy + ny cz)``.
 
 from __future__ import annotations
 
+from collections import namedtuple
+from functools import lru_cache
+
 import numba as nb
 import numpy as np
 
+from .backends import cpu
 from .domain import Box
+from .vec import vector_ops
 
 
 class NeighbourOverflow(RuntimeError):
@@ -77,23 +82,38 @@ def counting_sort_cells(x, lo, inv_cs, nc):
     return order, cell_start, coords
 
 
-@nb.njit(parallel=True, cache=True)
-def _build(x, order, cell_start, coords, nc, length, per, rc2, nbr, count):
-    dim, n = x.shape
-    cap = nbr.shape[1]
-    for i in nb.prange(n):
+BuildIn = namedtuple("BuildIn", "x order cell_start coords nc L per rc2", module=__name__)
+BuildOut = namedtuple("BuildOut", "nbr count")
+
+
+@lru_cache(maxsize=None)
+def build_body(DIM):
+    """Row i of the table: every j != i in the 3^DIM cells around i's with |x_ji| < r_c, in
+    cell-scan order; count[i] their number (may exceed the row's capacity: the caller
+    regrows).  Branch-free acceptance: each candidate is written at slot m and m advances only
+    if it is inside, so the loop has no data-dependent branch to mispredict."""
+    v = vector_ops(DIM)
+    load, tup, disp, dot = v.load, v.tup, v.disp, v.dot
+
+    @cpu.body(f"DIM={DIM}")
+    def body(i, P, O):
+        x, order, cell_start, coords, nbr = P.x, P.order, P.cell_start, P.coords, O.nbr
+        L, per, nc = tup(P.L), tup(P.per), tup(P.nc)
+        rc2 = P.rc2
+        cap = nbr.shape[1]
+        xi = load(x, i)
         m = 0
         cx = coords[0, i]
         cy = coords[1, i]
-        cz = coords[2, i] if dim == 3 else 0
-        zr = 1 if dim == 3 else 0
+        cz = coords[2, i] if DIM == 3 else 0
+        zr = 1 if DIM == 3 else 0
         for oz in range(-zr, zr + 1):
             kz = cz + oz
-            if dim == 3:
-                if kz < 0 or kz >= nc[2]:
-                    if per[2] == 0:
+            if DIM == 3:
+                if kz < 0 or kz >= nc[DIM - 1]:
+                    if per[DIM - 1] == 0:
                         continue
-                    kz = kz % nc[2]
+                    kz = kz % nc[DIM - 1]
             for oy in range(-1, 2):
                 ky = cy + oy
                 if ky < 0 or ky >= nc[1]:
@@ -109,22 +129,13 @@ def _build(x, order, cell_start, coords, nc, length, per, rc2, nbr, count):
                     c = kx + nc[0] * (ky + nc[1] * kz)
                     for s in range(cell_start[c], cell_start[c + 1]):
                         j = order[s]
-                        if j == i:
-                            continue
-                        r2 = 0.0
-                        for a in range(dim):
-                            d = x[a, j] - x[a, i]
-                            if per[a]:
-                                if d > 0.5 * length[a]:
-                                    d -= length[a]
-                                elif d < -0.5 * length[a]:
-                                    d += length[a]
-                            r2 += d * d
-                        if r2 < rc2:
-                            if m < cap:
-                                nbr[i, m] = j
-                            m += 1
-        count[i] = m
+                        x_ji = disp(xi, load(x, j), L, per)
+                        if m < cap:        # always true unless the row overflows
+                            nbr[i, m] = j
+                        m += (dot(x_ji, x_ji) < rc2) & (j != i)
+        O.count[i] = m
+
+    return body
 
 
 @nb.njit(cache=True)
@@ -176,8 +187,6 @@ class NeighbourList:
         self.count = np.zeros(0, dtype=np.int32)
         self.x_build = None
         self.builds = 0
-        self._within = None        # compacted table (see within)
-        self._within_cap = 0
 
     def sort(self, x: np.ndarray):
         """Cell permutation of the particles: (order, cell_start, coords)."""
@@ -196,8 +205,9 @@ class NeighbourList:
             if self.nbr.shape != (n, self.cap):
                 self.nbr = np.empty((n, self.cap), dtype=np.int32)
                 self.count = np.empty(n, dtype=np.int32)
-            _build(x, order, cell_start, coords, self.nc, self.length, self.per,
-                   self.rc * self.rc, self.nbr, self.count)
+            cpu.launch(build_body(x.shape[0]), n,
+                       BuildIn(x, order, cell_start, coords, self.nc, self.length, self.per,
+                               self.rc * self.rc), BuildOut(self.nbr, self.count))
             mx = int(self.count.max()) if n else 0
             if mx <= self.cap:
                 break
@@ -215,37 +225,6 @@ class NeighbourList:
         self.build(np.ascontiguousarray(x[:, order]),
                    (np.arange(x.shape[1]), cell_start, np.ascontiguousarray(coords[:, order])))
         return order
-
-    def within(self, x: np.ndarray, radius: float):
-        """(nbr, count): the table compacted to the pairs closer than ``radius`` (at most the
-        table's own radius) at positions ``x``, row order kept.
-
-        The pair loops then run over exactly the kernel's support: no data-dependent branch
-        on the cutoff, so LLVM vectorises them (and a skin no longer costs a mispredicted
-        branch per candidate).  The compacted rows are stored with their own capacity,
-        regrown on overflow like the table's."""
-        from . import operators
-        from .backends import cpu
-        if radius > self.rc:
-            raise ValueError(f"within radius {radius:g} exceeds the table's {self.rc:g}")
-        n = x.shape[1]
-        if self._within is None or self._within[1].shape[0] != n:
-            # expected fill (radius / rc)^DIM of the table's capacity, plus margin
-            frac = (radius / self.rc) ** x.shape[0]
-            self._within_cap = max(8, min(self.cap, int(1.15 * frac * self.cap) + 8))
-            self._within = None
-        while True:
-            if self._within is None:
-                self._within = operators.WithinOut(
-                    np.empty((n, self._within_cap), dtype=np.int32), np.empty(n, dtype=np.int32))
-            cpu.launch(operators.within_body(x.shape[0]), n,
-                       operators.WithinIn(x, self.nbr, self.count, self.length, self.per,
-                                          0.0, 0.0, radius * radius), self._within)
-            mx = int(self._within.nnbr.max()) if n else 0
-            if mx <= self._within_cap:
-                return self._within
-            self._within_cap = min(self.cap, int(mx * 1.2) + 4)
-            self._within = None
 
     def valid(self, x: np.ndarray) -> bool:
         """True while every particle is within skin/2 of where the table was built."""

@@ -42,41 +42,8 @@ def geometry(x, nlist, h):
     Bodies turn the box arrays ``L`` and ``per`` into tuples before their pair loop (lesph.vec
     explains why); Numba's parfor lowering does not accept tuples nested in the inputs."""
     R = kernels.SUPPORT_Q * h
-    nbr, count = nlist.within(x, R)
-    return (x, nbr, count, nlist.length, nlist.per, float(h),
+    return (x, nlist.nbr, nlist.count, nlist.length, nlist.per, float(h),
             float(kernels.alpha_d(x.shape[0], h)), float(R * R))
-
-
-@lru_cache(maxsize=None)
-def within_body(DIM):
-    """Row i of O.nbr: the entries j of table row i with |x_ji| < R, in table order (the
-    table lists all pairs within R + skin); O.nnbr[i] their number (may exceed the row's
-    capacity: the caller regrows).  Branch-free compaction: every candidate is written at
-    slot m, and m advances only for those inside."""
-    v = vector_ops(DIM)
-    load, tup, disp, dot = v.load, v.tup, v.disp, v.dot
-
-    @cpu.body(f"DIM={DIM}")
-    def body(i, P, O):
-        x, nbr, out = P.x, P.nbr, O.nbr
-        L, per = tup(P.L), tup(P.per)
-        R2 = P.R2
-        cap = out.shape[1]
-        xi = load(x, i)
-        m = 0
-        for k in range(P.nnbr[i]):
-            j = nbr[i, k]
-            x_ji = disp(xi, load(x, j), L, per)
-            if m < cap:             # always true unless the row overflows (then regrown)
-                out[i, m] = j
-            m += dot(x_ji, x_ji) < R2
-        O.nnbr[i] = m
-
-    return body
-
-
-WithinIn = inputs("WithinIn", "", __name__)
-WithinOut = namedtuple("WithinOut", "nbr nnbr")
 
 
 @lru_cache(maxsize=None)

@@ -423,7 +423,10 @@ def start(params: dict, run_dir, progress=True) -> Simulation:
 
 # keys a restart may change: they do not alter the solution up to the restart point (thread count
 # included: results are bitwise independent of it)
-RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads")
+# settings a restart may change: the schedule, the output, and the numerics that leave the
+# discretisation alone (the skin changes which pairs are listed beyond R, not the pairs used)
+RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads",
+                       "numerics.neighbour_skin")
 
 
 def overridable(key: str) -> bool:

@@ -290,7 +290,12 @@ class DeltaLESBase(Scheme):
         o1, o2 = self.passes.run(operators.geometry(x, nlist, s.h), u, rho, p, V, consts1,
                                  consts2, terms, self.budget)
         self.last = o1
-        dxdt = u + o1.du if self.SHIFTING else u
+        if self.SHIFTING:            # particles move with u + du  [Headway eq. 18]
+            if getattr(self, "_dxdt", None) is None or self._dxdt.shape != u.shape:
+                self._dxdt = np.empty_like(u)
+            dxdt = np.add(u, o1.du, out=self._dxdt)
+        else:
+            dxdt = u
         return Rates(dxdt, o2.acc, o2.drho, self.term_powers(o2.pw))
 
     def eddy_viscosity_max(self):
