@@ -93,3 +93,21 @@ def test_linear_field_exact_on_packed_particles(packed64):
     gx, gy = np.meshgrid(*grid_nodes(box, 64), indexing="ij")
     inner = (gx > 5 / 64) & (gx < 1 - 5 / 64) & (gy > 5 / 64) & (gy < 1 - 5 / 64)
     assert np.abs(g[inner] - (0.3 - 1.2 * gx + 2.5 * gy)[inner]).max() < 1e-12
+
+
+def test_fill_holes_counts_and_fills_from_neighbours():
+    from lesph.mls import fill_holes
+    g = np.arange(36.0).reshape(6, 6)
+    h = g.copy()
+    h[2, 3] = np.nan
+    h[0, 0] = np.nan                       # a corner: neighbours across the periodic faces
+    f, n = fill_holes(np.stack([h, 2 * h]))
+    assert n == 2 and np.isfinite(f).all()
+    assert f[0, 2, 3] == np.mean([g[1, 3], g[3, 3], g[2, 2], g[2, 4]])
+    assert f[0, 0, 0] == np.mean([g[5, 0], g[1, 0], g[0, 5], g[0, 1]])
+    assert np.array_equal(f[1], 2 * f[0])
+    assert np.array_equal(f[0][~np.isnan(h)], h[~np.isnan(h)])     # finite nodes untouched
+    big = np.full((5, 5), np.nan)
+    big[0, 0] = 1.0                        # a wide hole fills in several sweeps
+    f2, n2 = fill_holes(big)
+    assert n2 == 24 and np.all(f2 == 1.0)

@@ -13,7 +13,8 @@ image on periodic axes, so the grid sees the particles across the faces.
 Implementation: particles are binned with the neighbour module's counting sort into cells of side
 >= R; each grid node gathers from the 3^DIM cells around it (parallel over nodes, no atomics).
 A node whose moment matrix is singular (fewer than DIM + 1 non-collinear particles in reach) gets
-NaN, so holes show instead of being filled silently.
+NaN, so holes show instead of being filled silently; :func:`fill_holes` fills them, explicitly
+and counted, where a transform needs a complete grid.
 """
 
 from __future__ import annotations
@@ -140,3 +141,24 @@ def mls_to_grid(x: np.ndarray, V: np.ndarray, fields: np.ndarray, box: Box, Ng: 
     # node g = i_x + Ng (i_y + Ng i_z): reshape in reversed axis order, then transpose to [x, y, z]
     grid = out.reshape((f.shape[0],) + (Ng,) * dim).transpose((0,) + tuple(range(dim, 0, -1)))
     return grid[0] if one else grid
+
+
+def fill_holes(g: np.ndarray) -> tuple[np.ndarray, int]:
+    """(copy of the periodic grid field g, (..., N, N)) with every NaN node replaced by the mean
+    of its finite axis neighbours, repeated until none is left; and the number of holes filled
+    (per component grid).  For FFT-based diagnostics on a field whose particles left a void
+    wider than the MLS radius; images keep the holes."""
+    g = np.array(g, dtype=float)
+    holes = int(np.isnan(g.reshape(-1, *g.shape[-2:])[0]).sum())
+    axes = (-2, -1)
+    while np.isnan(g).any():
+        bad = np.isnan(g)
+        if bad.all():
+            raise ValueError("fill_holes: the grid has no finite value")
+        vals = np.where(bad, 0.0, g)
+        ok = (~bad).astype(float)
+        s = sum(np.roll(vals, sh, axis=a) for a in axes for sh in (1, -1))
+        c = sum(np.roll(ok, sh, axis=a) for a in axes for sh in (1, -1))
+        fill = bad & (c > 0)
+        g[fill] = s[fill] / c[fill]
+    return g, holes

@@ -8,7 +8,9 @@ snapshots), so figures can be redrawn without recomputing:
   E(k)/(U^2 L) against kL/(2 pi) with the k^-5/3 (n < n_0) and k^-3 (n > n_0) guide lines,
   n_0 = 4 sqrt 2, and a marker at k_R = 2 pi/R.  Table: least-squares slopes of log E on log n
   in the inverse range 2 <= n <= 5 and the direct range 6 <= n <= n_R/2 (n_R = L/R), the slope of
-  Z in the direct range, the energy share of the band k_R/2 < k < k_R, the Parseval residual.
+  Z in the direct range, the energy share of the band k_R/2 < k < k_R, the Parseval residual,
+  and the number of MLS holes (nodes with no particle within R, filled from their neighbours
+  for the FFT: a void in the particles, which the images show).
 * **budget** (Fig. 3): Q_nu, Q_T, Q_delta (and Q_PST, the closure residual) / E_K(0) against
   tU/L from the time series (lesph.budget), and Q_nu/(Q_T + Q_delta) at the last time.
 * **pressure** (Fig. 4): (p - <p>)/(rho0 U^2) gridded by the same MLS, schemes by row, Re by
@@ -30,7 +32,7 @@ from . import io
 from .config import load_toml
 from .domain import Box
 from .kernels import SUPPORT_Q
-from .mls import mls_to_grid
+from .mls import fill_holes, mls_to_grid
 from .spectra import (energy_share_in_modes, energy_spectrum, enstrophy_spectrum,
                       parseval_residual, taylor_green_modes, variance_share_above)
 
@@ -68,6 +70,14 @@ class Run:
         self.R = self.L / n_R(self.L_dx)
         self.label = f"{LABEL.get(self.scheme, self.scheme)}, Re {self.Re:.0e}, L/Δx {self.L_dx}"
         self._grid_cache = {}
+
+    def velocity_grid(self, t: float):
+        """(gridded velocity at t with MLS holes filled, number of holes), or (None, 0): the
+        spectra need a complete grid (:func:`lesph.mls.fill_holes`)."""
+        ug = self.grid(t, "velocity")
+        if ug is None:
+            return None, 0
+        return fill_holes(ug) if np.isnan(ug).any() else (ug, 0)
 
     def times(self) -> list[float]:
         return [t for t, _ in self.snapshots]
@@ -172,8 +182,8 @@ def outside_tg(run: Run) -> tuple[np.ndarray, np.ndarray]:
     modes = taylor_green_modes(4)
     ts, fs = [], []
     for t in run.times():
-        ug = run.grid(t, "velocity")
-        if ug is None or not np.isfinite(ug).all():
+        ug, _ = run.velocity_grid(t)
+        if ug is None:
             continue
         ts.append(t)
         fs.append(1.0 - energy_share_in_modes(ug, modes))
@@ -209,12 +219,12 @@ def spectra_figure(runs, times, out: Path, tag: str, reference=None) -> list[str
     one line per scheme (and the spectral reference at the same tU/L, if given)."""
     plt = _plt()
     lines = ["| scheme | Re | L/Δx | tU/L | slope E, 2 ≤ n ≤ 5 | slope E, 6 ≤ n ≤ n_R/2 | "
-             "slope Z, 6 ≤ n ≤ n_R/2 | E share k_R/2…k_R | Parseval residual |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "slope Z, 6 ≤ n ≤ n_R/2 | E share k_R/2…k_R | Parseval residual | MLS holes |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     spec = {}
     for r in _sorted(runs):
         for t in times:
-            ug = r.grid(t, "velocity")
+            ug, holes = r.velocity_grid(t)
             if ug is None:
                 continue
             E = energy_spectrum(ug) / r.U ** 2
@@ -224,7 +234,7 @@ def spectra_figure(runs, times, out: Path, tag: str, reference=None) -> list[str
             lines.append(
                 f"| {r.scheme} | {r.Re:.0e} | {r.L_dx} | {t:g} | {num['slope_inverse']:.2f} "
                 f"| {num['slope_direct']:.2f} | {num['slope_Z_direct']:.2f} | "
-                f"{num['band_share']:.2e} | {parseval_residual(ug):.1e} |")
+                f"{num['band_share']:.2e} | {parseval_residual(ug):.1e} | {holes} |")
     for q, (qname, ylab, guides) in enumerate((
             ("spectra", "E(k)/(U²L)", ((-5 / 3, "orange"), (-3.0, "green"))),
             ("enstrophy_spectra", "Z(k) L/U²", ((1 / 3, "orange"), (-1.0, "green"))))):
