@@ -40,7 +40,8 @@ from .base import Rates, Scheme
 Pass1In = operators.inputs("Pass1In", "u rho V C_S C_delta ell Ma c0 U_max R_pst W_dx",
                            __name__)
 Pass1Out = namedtuple("Pass1Out", "gL D_norm nu_t nu_delta du")
-Pass2In = operators.inputs("Pass2In", "u du rho p V gL nu_t nu_delta rho0 nu K", __name__)
+Pass2In = operators.inputs("Pass2In", "u du rho p V gL D_norm C_S C_delta ell rho0 nu K",
+                           __name__)
 Pass2Out = namedtuple("Pass2Out", "drho acc pw")
 
 PASS2_TERMS = ("continuity", "shifting_flux", "diffusion", "pressure", "viscous", "turbulent",
@@ -121,7 +122,7 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
     @cpu.body(f"DIM={DIM},transport={TRANSPORT},terms={flags},budget={BUDGET}")
     def body(i, P, O):
         x, nbr, u, du, rho, p, V, gL = P.x, P.nbr, P.u, P.du, P.rho, P.p, P.V, P.gL
-        nu_t, nu_delta = P.nu_t, P.nu_delta
+        D_norm = P.D_norm
         L, per = tup(P.L), tup(P.per)
         h, alpha, R2 = P.h, P.alpha, P.R2
         xi = load(x, i)
@@ -151,6 +152,11 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
             duj = load(du, j) if TRANSPORT else zero()
             if BUDGET:
                 ug = dot(ui, gradW)
+            if DIFFUSION or TURBULENT:
+                # nu = (C ell)^2 ||D|| with one ell for all particles, so the harmonic mean of
+                # nu_i, nu_j is (C ell)^2 times that of ||D||_i, ||D||_j (exactly, C = 0
+                # included): one division and one gather serve alpha_ij and delta_ij
+                D_ij = harmonic_mean_ij(D_norm[i], D_norm[j])
             if CONTINUITY:
                 # transport velocity u + du   [Headway eq. 18, 1st term]
                 v_ji = axpy(1.0, axpy(-1.0, dui, duj), u_ji) if TRANSPORT else u_ji
@@ -169,7 +175,8 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
             if DIFFUSION:
                 psi = psi_dot_gradW_ij(rho_i, rho[j], dot(gLi, x_ji), dot(load(gL, j), x_ji),
                                        r2, -Fij * r2)
-                d = les_density_diffusion_ij(harmonic_mean_ij(nu_delta[i], nu_delta[j]), psi, V_j)
+                d = les_density_diffusion_ij(smagorinsky_viscosity_i(P.C_delta, P.ell, D_ij), psi,
+                                             V_j)
                 drho += d
                 if BUDGET:
                     e_diff += d
@@ -183,7 +190,8 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
             if VISCOUS:
                 a_ij += P.nu
             if TURBULENT:
-                a_ij += harmonic_mean_ij(nu_t[i], nu_t[j])
+                nu_t_ij = smagorinsky_viscosity_i(P.C_S, P.ell, D_ij)
+                a_ij += nu_t_ij
             if VISCOUS or TURBULENT:
                 pi = pi_ij(dot(u_ji, x_ji), r2)
                 c += viscous_acceleration_ij(a_ij, pi, P.rho0, rho_i, P.K, V_j)
@@ -193,7 +201,7 @@ def pass2_body(DIM, TRANSPORT, flags, BUDGET=False):
                     if VISCOUS:
                         k_visc += P.nu * cv1
                     if TURBULENT:
-                        k_turb += harmonic_mean_ij(nu_t[i], nu_t[j]) * cv1
+                        k_turb += nu_t_ij * cv1
             acc = axpy(c, gradW, acc)
             if SHIFT_MOMENTUM:
                 c_j, c_i = shifting_momentum_ij(P.rho0, rho_i, dot(dui, gradW), dot(duj, gradW),
@@ -254,7 +262,7 @@ class LESPasses:
                    Pass1In(*geo, u, rho, V, *consts1), o1)
         flags = tuple(t in terms for t in PASS2_TERMS)
         cpu.launch(pass2_body(self.dim, self.shifting, flags, budget), n,
-                   Pass2In(*geo, u, o1.du, rho, p, V, o1.gL, o1.nu_t, o1.nu_delta, *consts2), o2)
+                   Pass2In(*geo, u, o1.du, rho, p, V, o1.gL, o1.D_norm, *consts2), o2)
         return o1, o2
 
 
@@ -286,7 +294,7 @@ class DeltaLESBase(Scheme):
         W_dx = kernels.wendland_c2_W(s.dx, s.h, kernels.alpha_d(s.dim, s.h))
         consts1 = (prm["C_S"], prm["C_delta"], self.ell, s.U / s.c0, s.c0, s.U,
                    prm.get("R_pst", 0.0), W_dx)
-        consts2 = (s.rho0, s.nu, self.K)
+        consts2 = (prm["C_S"], prm["C_delta"], self.ell, s.rho0, s.nu, self.K)
         o1, o2 = self.passes.run(operators.geometry(x, nlist, s.h), u, rho, p, V, consts1,
                                  consts2, terms, self.budget)
         self.last = o1
