@@ -118,7 +118,9 @@ def main(argv=None) -> int:
     load0 = os.getloadavg()[0]
     # interleaved: lesph, PySPH, lesph, so that a change of machine load shows as a spread
     les1 = {s: run_lesph(s, a.nx) for s in ("delta_sph", "ql_delta_les")}
-    ps = run_pysph(py, a.nx, a.steps, a.json.parent)
+    work = (HERE / "out").resolve()        # PySPH's driver and output, never in results/
+    work.mkdir(parents=True, exist_ok=True)
+    ps = run_pysph(py, a.nx, a.steps, work)
     les2 = {s: run_lesph(s, a.nx) for s in ("delta_sph", "ql_delta_les")}
     rows = {}
     for s in les1:
