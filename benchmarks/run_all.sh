@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every measurement quoted in benchmarks/README.md and docs/performance.md, in one go, on an
-# otherwise idle machine (each command prints the load average it saw).  About 45 minutes on
+# otherwise idle machine (each command prints the load average it saw).  About 25 minutes on
 # the project's 2-core machine.  Results go to benchmarks/results/ (JSON, and PNG plots).
 #
 #     bash benchmarks/run_all.sh            # from the repository root, venv active
