@@ -296,8 +296,13 @@ def budget_figure(runs, out: Path, tag: str) -> list[str]:
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     if not rr:
         return lines
-    fig, ax = plt.subplots(1, len(rr), figsize=(4.6 * len(rr), 3.8), squeeze=False)
-    for a, r in zip(ax[0], rr):
+    # three panels a row (the three schemes of one Re and L/dx side by side), not one long row
+    nc = min(3, len(rr))
+    nr = -(-len(rr) // nc)
+    fig, ax = plt.subplots(nr, nc, figsize=(4.6 * nc, 3.8 * nr), squeeze=False)
+    for a in ax.flat[len(rr):]:
+        a.set_visible(False)
+    for a, r in zip(ax.flat, rr):
         q = r.series
         E0 = q["E_K"][0]
         t = q["t"] * r.U / r.L
