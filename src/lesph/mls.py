@@ -151,14 +151,15 @@ def fill_holes(g: np.ndarray) -> tuple[np.ndarray, int]:
     g = np.array(g, dtype=float)
     holes = int(np.isnan(g.reshape(-1, *g.shape[-2:])[0]).sum())
     axes = (-2, -1)
-    while np.isnan(g).any():
-        bad = np.isnan(g)
-        if bad.all():
-            raise ValueError("fill_holes: the grid has no finite value")
+    bad = np.isnan(g)
+    while bad.any():
         vals = np.where(bad, 0.0, g)
         ok = (~bad).astype(float)
         s = sum(np.roll(vals, sh, axis=a) for a in axes for sh in (1, -1))
         c = sum(np.roll(ok, sh, axis=a) for a in axes for sh in (1, -1))
         fill = bad & (c > 0)
+        if not fill.any():              # a component grid with no finite value at all
+            raise ValueError("fill_holes: the grid has no finite value")
         g[fill] = s[fill] / c[fill]
+        bad &= ~fill
     return g, holes

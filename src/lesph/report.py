@@ -75,9 +75,7 @@ class Run:
         """(gridded velocity at t with MLS holes filled, number of holes), or (None, 0): the
         spectra need a complete grid (:func:`lesph.mls.fill_holes`)."""
         ug = self.grid(t, "velocity")
-        if ug is None:
-            return None, 0
-        return fill_holes(ug) if np.isnan(ug).any() else (ug, 0)
+        return (None, 0) if ug is None else fill_holes(ug)
 
     def times(self) -> list[float]:
         return [t for t, _ in self.snapshots]
