@@ -2,7 +2,11 @@
 
 import numpy as np
 
+from lesph.backends import make
 from lesph.domain import Box
+
+# the CPU backend of the tests (keeps the process's thread count)
+BE = make("cpu", None)
 
 
 def lattice(n, L=1.0, dim=2):

@@ -2,6 +2,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 
 def test_bench_command_writes_json(tmp_path):
     out = tmp_path / "b.json"
@@ -19,16 +21,18 @@ def test_bench_command_writes_json(tmp_path):
     assert "576" in r.stdout
     # the stage breakdown accounts for the whole step: every kernel of the scheme is timed
     st = res["stage_us_per_particle_per_step"]
-    assert {"neighbours.sort_reorder_check", "neighbours.build_body", "base.eos_body",
-            "operators.gradient_body", "delta_sph.pass2_body", "other"} <= set(st), st
+    assert {"neighbours.sort_reorder", "neighbours.build", "neighbours.displacement",
+            "base.eos", "delta_sph.density_gradient", "schemes.rates", "integrators.update",
+            "domain.wrap", "other"} <= set(st), st
     assert abs(sum(st.values()) - res["us_per_particle_step"]) < 1e-9 * res["us_per_particle_step"]
     assert all(v >= 0 for k, v in st.items() if k != "other"), st
     kernels = sum(v for k, v in st.items()
-                  if k not in ("neighbours.sort_reorder_check", "neighbours.build_body", "other"))
+                  if not k.startswith("neighbours.") and k != "other")
     assert 0.5 * res["us_per_particle_step"] < kernels < res["us_per_particle_step"]
     assert (tmp_path / "b.png").stat().st_size > 10_000          # the cost-per-particle plot
 
 
+@pytest.mark.slow
 def test_bench_3d_and_several_schemes(tmp_path):
     out = tmp_path / "b3.json"
     r = subprocess.run([sys.executable, "-m", "lesph", "bench", "--dim", "3", "--scheme",

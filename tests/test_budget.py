@@ -1,11 +1,12 @@
-"""Energy budget [spec §9.1]: term powers against brute force, pressure-work cancellation,
+"""Energy budget [docs/physics.md §7]: term powers against brute force, pressure-work cancellation,
 dissipation signs, and closure of E_K + E_C + sum Q at the order of RK4."""
 
 import numpy as np
 import pytest
 
-from helpers import disordered, periodic_box
-from lesph import budget, diagnostics
+from helpers import BE, disordered, periodic_box
+from lesph import budget
+from lesph.diagnostics import Diagnostics
 from lesph.integrators import RK4
 from lesph.neighbours import NeighbourList
 from lesph.schemes import SCHEMES
@@ -36,14 +37,14 @@ def tg_state(dim=2, n=24, seed=0, amp=0.3):
     m = dx ** dim * np.ones(x.shape[1])
     setup = Setup(dim=dim, box=periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0, c0=10.0,
                   nu=1e-3, U=1.0)
-    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx)
+    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
     nl.build(x)
     return setup, nl, x, u, rho, m
 
 
 def scheme(name, setup, on=True):
     p, cls = make(name)
-    sch = cls(p, setup)
+    sch = cls(p, setup, BE)
     sch.budget = on
     return sch
 
@@ -62,8 +63,8 @@ def test_term_powers_equal_brute_force(name, dim):
     r = sch.rhs(x, u, rho, m, nl)
     P = dict(zip(sch.BUDGET_TERMS, r.power))
     plain = scheme(name, setup, on=False)
-    pr, _ = plain.eos(rho, m)
-    pr = pr.copy()
+    plain.rhs(x, u, rho, m, nl)
+    pr = plain.last["p"].copy()
     scale = sum(abs(v) for v in P.values())
     for t in plain.default_terms():
         ref = brute_power(plain.rhs(x, u, rho, m, nl, (t,)), u, rho, m, pr)
@@ -109,13 +110,13 @@ def closure_residual(name, C, T=0.2, terms=None):
         return sch.rhs(x, u, r, m, nl, terms)
 
     N = int(np.ceil(T / (C * setup.h / (setup.c0 + setup.U))))
-    e = diagnostics.summary(u, rho, m, setup.rho0, setup.c0)
+    e = Diagnostics(BE, setup.dim).summary(u, rho, m, setup.rho0, setup.c0)
     E0, EK0 = e["E_K"] + e["E_C"], e["E_K"]
-    rk, work = RK4(), np.zeros(len(sch.BUDGET_TERMS))
+    rk, work = RK4(BE), np.zeros(len(sch.BUDGET_TERMS))
     for _ in range(N):
         x, u, rho = rk.step(x, u, rho, T / N, rhs, setup.box.wrap)
         work += T / N * rk.power
-    e = diagnostics.summary(u, rho, m, setup.rho0, setup.c0)
+    e = Diagnostics(BE, setup.dim).summary(u, rho, m, setup.rho0, setup.c0)
     Q = budget.heats(work, sch.BUDGET_TERMS)
     return budget.closure_residual(e["E_K"], e["E_C"], Q, E0) / EK0, Q
 

@@ -24,8 +24,9 @@ from lesph import io as lio
 
 TIMEOUT = 300
 # C_a pinned: the tests count on two steps to t_end = 0.01 at L/dx = 20
-TINY = ["--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.01", "--set", "time.cfl_acoustic=1.0",
-        "--quiet"]
+TINY = ["--set", "scheme=delta_sph", "--set", "taylor_green.L_dx=20", "--set",
+        "taylor_green.start=lattice", "--set", "time.t_end=0.01", "--set",
+        "time.cfl_acoustic=1.0", "--quiet"]
 EXIT_USAGE, EXIT_BLOWUP, EXIT_KILLED = 2, 3, 86
 
 
@@ -472,7 +473,7 @@ def test_blow_up_exits_3_and_keeps_the_last_good_checkpoint(tmp_path):
 # before the rename: the temporary file holds half the bytes, os._exit skips every cleanup.
 KILL_DRIVER = """
 import contextlib, os, sys
-import lesph.io as lio
+import lesph.io.atomic as lio
 suffix, nth = sys.argv[1], int(sys.argv[2])
 orig = lio.atomic_write
 calls = 0
@@ -511,7 +512,8 @@ def stale_temps(run: Path) -> list[Path]:
 
 def test_killed_while_writing_second_snapshot(tmp_path):
     # dt ~ 0.0091: no snapshot after step 1 (t < 0.015), checkpoint 1; snapshot 2 after step 2
-    args = ["--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.03",
+    args = ["--set", "scheme=delta_sph", "--set", "taylor_green.start=lattice",
+            "--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.03",
             "--set", "output.snapshot_every=0.015", "--set", "output.checkpoint_every_steps=1"]
     run = run_killed(tmp_path, ".vtp", 2, args)
     temps = stale_temps(run)
@@ -536,7 +538,8 @@ def test_killed_while_writing_second_snapshot(tmp_path):
 
 
 def test_killed_while_writing_second_checkpoint_then_restart(tmp_path):
-    args = ["--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.03",
+    args = ["--set", "scheme=delta_sph", "--set", "taylor_green.start=lattice",
+            "--set", "taylor_green.L_dx=20", "--set", "time.t_end=0.03",
             "--set", "output.checkpoint_every_steps=1"]
     run = run_killed(tmp_path, ".h5", 2, args)
     temps = stale_temps(run)

@@ -3,7 +3,7 @@ import pytest
 
 from lesph.domain import Box
 from lesph.neighbours import NeighbourList
-from helpers import periodic_box
+from helpers import BE, periodic_box
 
 
 def brute_pairs(x, box, rc):
@@ -35,7 +35,7 @@ def test_equals_brute_force_random_periodic(dim, seed):
     box.wrap(x)
     assert np.all(x[:, 4] == 0.0)
     rc = 0.21
-    nl = NeighbourList(box, rc, 0.0)
+    nl = NeighbourList(box, rc, 0.0, BE)
     nl.build(x)
     assert nl.pairs() == brute_pairs(x, box, rc)
 
@@ -44,7 +44,7 @@ def test_mixed_periodicity_and_capacity_growth():
     rng = np.random.default_rng(5)
     box = Box((0.0, 0.0, 0.0), (1.0, 0.8, 0.9), (True, False, True))
     x = rng.uniform(0, 1, (3, 800)) * box.length[:, None]
-    nl = NeighbourList(box, 0.25, 0.0, cap=4)    # far too small: must grow, not truncate
+    nl = NeighbourList(box, 0.25, 0.0, BE, cap=4)    # far too small: must grow, not truncate
     nl.build(x)
     assert nl.cap > 4
     assert nl.pairs() == brute_pairs(x, box, 0.25)
@@ -54,7 +54,7 @@ def test_skin_validity():
     rng = np.random.default_rng(1)
     box = periodic_box()
     x = rng.uniform(0, 1, (2, 300))
-    nl = NeighbourList(box, 0.1, 0.02)
+    nl = NeighbourList(box, 0.1, 0.02, BE)
     nl.build(x)
     assert nl.valid(x)
     y = x.copy()
@@ -65,11 +65,11 @@ def test_skin_validity():
     assert brute_pairs(y, box, 0.1) <= nl.pairs()
     y[0, 7] += 0.0002                 # beyond skin/2
     assert not nl.valid(y)
-    nl0 = NeighbourList(box, 0.1, 0.0)
+    nl0 = NeighbourList(box, 0.1, 0.0, BE)
     nl0.build(x)
     assert not nl0.valid(x)           # no skin: always rebuilt
 
 
 def test_box_too_small_is_an_error():
     with pytest.raises(ValueError, match="shorter than 3 cutoffs"):
-        NeighbourList(periodic_box(1.0), 0.4, 0.0)
+        NeighbourList(periodic_box(1.0), 0.4, 0.0, BE)

@@ -3,12 +3,14 @@
 import numpy as np
 import pytest
 
+from lesph.rundir import restart, start
 from lesph.runconfig import resolve
-from lesph.simulation import Simulation, restart, start
+from lesph.simulation import Simulation
 
 
 def tg_params(**over):
-    raw = {"taylor_green": {"L_dx": 24, "perturb": 0.2, "Re": 100.0},
+    raw = {"scheme": "delta_sph",
+           "taylor_green": {"L_dx": 24, "start": "lattice", "perturb": 0.2, "Re": 100.0},
            # C_a pinned: the schedule tests count steps of the C_a = 1 rule
            "time": {"t_end": 10.0, "cfl_acoustic": 1.0},
            "output": {"snapshot_every": 0.0, "checkpoint_every": 0.0}}
@@ -102,7 +104,7 @@ def test_thread_count_bitwise():
 def test_snapshots_land_on_their_times(tmp_path):
     sim = start(tg_params(time__t_end=0.05, output__snapshot_every=0.01), tmp_path / "r",
                 progress=False)
-    times = [t for t, _ in sim.pvd.entries]
+    times = [t for t, _ in sim.out.pvd.entries]
     assert times == pytest.approx([0.0, 0.01, 0.02, 0.03, 0.04, 0.05], abs=1e-15)
     assert sim.t == 0.05
 
@@ -115,18 +117,18 @@ def test_restart_schedule_follows_new_intervals(tmp_path):
     sim = restart(d, {"time.t_end": 0.05, "time.max_steps": 0, "output.snapshot_every": 0.01},
                   progress=False)
     t_restart = sim.series[3][0]
-    times = [t for t, _ in sim.pvd.entries]
+    times = [t for t, _ in sim.out.pvd.entries]
     assert t_restart > 0.02            # the first run ended (last snapshot) after t = 0.02
     assert [round(t, 12) for t in times if t > t_restart] == [0.03, 0.04, 0.05]
     # and back to 0: must terminate with a last snapshot only
     sim = restart(d, {"time.t_end": 0.07, "output.snapshot_every": 0.0}, progress=False)
-    assert sim.t == 0.07 and sim.pvd.entries[-1][0] == 0.07
+    assert sim.t == 0.07 and sim.out.pvd.entries[-1][0] == 0.07
     with pytest.raises(ConfigError, match="time.t_end = 0.001 is not after"):
         restart(d, {"time.t_end": 0.001}, progress=False)
 
 
 def test_restart_refuses_hand_edited_physics(tmp_path):
-    from lesph.simulation import RunDirError
+    from lesph.rundir import RunDirError
     d = tmp_path / "r"
     start(tg_params(time__max_steps=2), d, progress=False)
     text = (d / "params.toml").read_text().replace("Re = 100.0", "Re = 5.0")

@@ -6,9 +6,9 @@ vortex (2^3 cells), both with L/dx particles per side on a lattice perturbed by 
 PERTURB).  Reported per particle: microseconds of wall time per RHS and per step (RHS: median
 over the evaluations; step: mean over ``repeats``-many RK4 steps, neighbour rebuilds included),
 microseconds x threads ("core-microseconds"), the per-step breakdown by stage (neighbour search,
-each kernel body as timed by :data:`lesph.backends.cpu.STAGE_SECONDS`, and the NumPy work
-between kernels), and peak resident memory above the baseline of an interpreter with the
-kernels compiled.
+each kernel body as timed by the backend's ``stage_seconds``, and the host work between
+kernels), and peak resident memory above the baseline of an interpreter with the kernels
+compiled.
 """
 
 from __future__ import annotations
@@ -38,21 +38,21 @@ PERTURB = 0.3
 
 
 CASES = {2: "taylor_green", 3: "taylor_green_3d"}
+NEIGHBOUR_STAGES = ("neighbours.build", "neighbours.displacement")
 WARM_L_DX = {2: 24, 3: 16}        # the smallest case that compiles every kernel
 
 
 def _params(scheme: str, L_dx: int, threads: int, dim: int = 2):
     from .runconfig import resolve
     case = CASES[dim]
-    return resolve({"case": case, "scheme": scheme,
-                    case: {"cells": 8 if dim == 2 else 2, "Re": 1e4, "L_dx": L_dx,
-                           "perturb": PERTURB},
-                    "numerics": {"threads": threads}})
+    tg = {"cells": 8 if dim == 2 else 2, "Re": 1e4, "L_dx": L_dx, "perturb": PERTURB}
+    if dim == 2:
+        tg["start"] = "lattice"
+    return resolve({"case": case, "scheme": scheme, case: tg, "numerics": {"threads": threads}})
 
 
 def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) -> dict:
     """Timings for one size in this process (call in a fresh process for memory figures)."""
-    from .backends import cpu
     from .simulation import Simulation
     # compile everything on a tiny case first, then take the memory baseline
     warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim))
@@ -64,6 +64,7 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
     sim.initialise()
     n = sim.state.n
     sim.step()
+    stage_seconds = sim.backend.stage_seconds
 
     # every figure is measured inside real RK4 steps (stage arrays, cache state and
     # neighbour rebuilds as in production); step, neighbour and stage times are means over
@@ -72,13 +73,13 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
     per_step = []
     for _ in range(steps):
         t0 = dict(sim.timers)
-        s0 = dict(cpu.STAGE_SECONDS)
+        s0 = dict(stage_seconds)
         e0, b0 = sim.rhs_evals, sim.nlist.builds
         sim.step()
         per_step.append({k: sim.timers[k] - t0[k] for k in t0} |
                         {"rhs_evals": sim.rhs_evals - e0, "builds": sim.nlist.builds - b0,
                          "stages": {k: v - s0.get(k, 0.0)
-                                    for k, v in cpu.STAGE_SECONDS.items()}})
+                                    for k, v in stage_seconds.items()}})
     t_step = float(np.mean([p["step"] for p in per_step]))
     t_rhs = float(np.median([p["rhs"] / p["rhs_evals"] for p in per_step]))
     t_nbr = float(np.mean([p["neighbours"] for p in per_step]))
@@ -89,9 +90,10 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
     # wrapping, dt, health checks: NumPy work between kernels)
     kern = {k: float(np.mean([p["stages"].get(k, 0.0) for p in per_step])) * us
             for k in sorted(per_step[0]["stages"])}
-    # the table build kernel runs inside the neighbour timer: list it once, as its own stage
-    stages = {"neighbours.sort_reorder_check":
-              t_nbr * us - kern.get("neighbours.build_body", 0.0)} | kern
+    # the table build and skin-check kernels run inside the neighbour timer: list them once,
+    # as their own stages
+    in_nbr = sum(kern.get(k, 0.0) for k in NEIGHBOUR_STAGES)
+    stages = {"neighbours.sort_reorder": t_nbr * us - in_nbr} | kern
     stages["other"] = t_step * us - sum(stages.values())
     peak = _peak_bytes() - base
     return {
@@ -110,8 +112,8 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
 
 
 def _short(stage: str) -> str:
-    """'les_passes.pass1_body' -> 'pass1'; 'operators.within_body' -> 'within'."""
-    return stage.rsplit(".", 1)[-1].removesuffix("_body")
+    """'les.closures' -> 'closures'."""
+    return stage.rsplit(".", 1)[-1]
 
 
 def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 2,
@@ -143,7 +145,7 @@ def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 
                       f"{res['core_us_per_particle_rhs']:>13.3f} "
                       f"{res['neighbour_builds_per_step']:>11.2f} "
                       f"{res['peak_bytes_per_particle']:>10.0f}   {st}", flush=True)
-    from .simulation import versions
+    from .rundir import versions
     doc = {"benchmark": "lesph bench", "dim": dim, "schemes": list(schemes), "repeats": repeats,
            "perturb_dx": PERTURB, "versions": versions(), "results": results}
     from .io import atomic_write_text

@@ -122,7 +122,8 @@ def cmd_run(args) -> int:
     from .config import ConfigError, parse_override
     from .io import CheckpointError
     from .runconfig import resolve
-    from .simulation import BlowUp, RunDirError, restart, start
+    from .rundir import RunDirError, restart, start
+    from .simulation import BlowUp
     progress = not args.quiet
     try:
         out = None
@@ -156,6 +157,11 @@ def cmd_run(args) -> int:
     print(f"lesph: {state}: t = {sim.t:.6g}, {sim.step_count} steps, E_K = {s['E_K']:.6g}, "
           f"max|u| = {s['u_max']:.6g}; open {sim.run_dir / 'particles.pvd'} in ParaView",
           file=sys.stderr)
+    verdict = getattr(sim.case, "verdict", None)
+    if verdict is not None:
+        cols = sim.series_columns()
+        series = {c: [r[k] for r in sim.series] for k, c in enumerate(cols) if c in ("t", "u_max")}
+        print(f"lesph: {verdict(sim.case_params, sim.setup, series)}", file=sys.stderr)
     return 0
 
 

@@ -73,14 +73,14 @@ class Param:
 
 TIME = {
     "t_end": Param(float, 1.0, "end time (s)", lo=0.0, lo_open=True),
-    # 1.5 (spec §2.6 house habit): the scan in validation/cfl ran every LES scheme to the end
+    # 1.5 (the delta-SPH house habit): the scan in validation/cfl ran every LES scheme to the end
     # at 1.5 and beyond (docs/numerics.md "Time integration")
-    "cfl_acoustic": Param(float, 1.5, "C_a in dt = C_a h/(c0 + U_max)  [spec §2.6]", lo=0.0,
-                          lo_open=True, hi=3.0),
-    "cfl_viscous": Param(float, 0.125, "C_nu in dt = C_nu h^2/nu  [spec §2.6]", lo=0.0,
-                         lo_open=True, hi=1.0),
-    "cfl_force": Param(float, 0.25, "C_f in dt = C_f sqrt(h/|a|_max)  [spec §2.6]", lo=0.0,
-                       lo_open=True, hi=1.0),
+    "cfl_acoustic": Param(float, 1.5, "C_a in dt = C_a h/(c0 + U_max)  [docs/physics.md §6.3]",
+                          lo=0.0, lo_open=True, hi=3.0),
+    "cfl_viscous": Param(float, 0.125, "C_nu in dt = C_nu h^2/nu  [docs/physics.md §6.3]",
+                         lo=0.0, lo_open=True, hi=1.0),
+    "cfl_force": Param(float, 0.25, "C_f in dt = C_f sqrt(h/|a|_max)  [docs/physics.md §6.3]",
+                       lo=0.0, lo_open=True, hi=1.0),
     "dt": Param(float, 0.0, "fixed time step (s); 0 = adaptive rule", lo=0.0),
     "max_steps": Param(int, 0, "stop after this many steps; 0 = no limit", lo=0),
 }
@@ -98,6 +98,8 @@ OUTPUT = {
 }
 
 NUMERICS = {
+    "backend": Param(str, "cpu", "where the particles live and the kernels run (lesph.backends)",
+                     choices=("cpu",)),
     "threads": Param(int, 0, "worker threads (0 = all cores)", lo=0),
     # 0.5: as fast per step as 1.0 with the vectorised pair loops, and a 1.5x smaller table
     # (benchmarks/README.md, "skin")
@@ -108,7 +110,7 @@ NUMERICS = {
     # on by default: the heats Q_nu, Q_T, Q_delta are part of what the study reports; off saves
     # the ~10-20 % that the per-term sums add to the momentum/continuity pass
     "energy_budget": Param(bool, True, "integrate the power of every term into the heats Q_* "
-                           "of the time series  [spec §9.1]"),
+                           "of the time series  [docs/physics.md §7]"),
 }
 
 SECTIONS = {"time": TIME, "output": OUTPUT, "numerics": NUMERICS}

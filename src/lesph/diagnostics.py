@@ -1,77 +1,194 @@
-"""Global diagnostics of a particle state (serial loops: deterministic for any thread count)."""
+"""Global diagnostics of a particle state: energies, momentum, health, enstrophy.
+
+Per-particle contributions are written by bodies and summed by the backend in a fixed order,
+so every figure is bitwise independent of the thread count.
+
+    E_K = 1/2 sum_i m_i |u_i|^2,   E_C = sum_i m_i e(rho_i)            [docs/physics.md §7]
+    P   = sum_i m_i u_i,  sum_i m_i |u_i|  (the scale for momentum errors),  max_i |u_i|
+    Z   = 1/2 sum_i V_i |omega_i|^2,  omega from the renormalised velocity gradient  [§9.1]
+"""
 
 from __future__ import annotations
 
-import numba as nb
+import math
+from collections import namedtuple
+from functools import lru_cache
+
 import numpy as np
 
-from .physics.eos import compressible_energy_i
+from .gather import body, inline, inputs
+from .operators import geometry, gradient_pass, sph_operators
+from .physics.eos import compressible_energy_i, particle_volume_i
+from .vec import vector_ops
+
+SumsIn = namedtuple("SumsIn", "u rho m rho0 c0", module=__name__)
+SumsOut = namedtuple("SumsOut", "ek ec mom mu_abs u_norm")
+HealthIn = namedtuple("HealthIn", "x u rho rho0 band lo length per", module=__name__)
+HealthOut = namedtuple("HealthOut", "flag dev")
+VolumeIn = namedtuple("VolumeIn", "m rho", module=__name__)
+VolumeOut = namedtuple("VolumeOut", "V")
+VorticityIn = inputs("VorticityIn", "u V", __name__)
+VorticityOut = namedtuple("VorticityOut", "omega z")
+
+# health flags of a particle, in the order they are reported
+OK, NON_FINITE, OUT_OF_BAND, LOST = 0, 1, 2, 3
 
 
-@nb.njit(cache=True)
-def _sums(u, rho, m, rho0, c0):
-    dim, n = u.shape
-    ek = 0.0
-    ec = 0.0
-    mu_abs = 0.0
-    umax2 = 0.0
-    P = np.zeros(dim)
-    rmin = np.inf
-    rmax = -np.inf
-    for i in range(n):
+@lru_cache(maxsize=None)
+def sums_body(DIM):
+    """Per-particle terms of the global sums: 1/2 m|u|^2, m e(rho), m u, m|u|, |u|."""
+
+    @body(f"DIM={DIM}", stage="diagnostics.sums")
+    def sums(i, P, O):
         u2 = 0.0
-        for a in range(dim):
-            u2 += u[a, i] * u[a, i]
-            P[a] += m[i] * u[a, i]
-        ek += 0.5 * m[i] * u2
-        ec += m[i] * compressible_energy_i(rho[i], rho0, c0)
-        mu_abs += m[i] * np.sqrt(u2)
-        if u2 > umax2:
-            umax2 = u2
-        if rho[i] < rmin:
-            rmin = rho[i]
-        if rho[i] > rmax:
-            rmax = rho[i]
-    return ek, ec, P, mu_abs, np.sqrt(umax2), rmin, rmax
+        for a in range(DIM):
+            u2 += P.u[a, i] * P.u[a, i]
+            O.mom[a, i] = P.m[i] * P.u[a, i]
+        O.ek[i] = 0.5 * P.m[i] * u2
+        O.ec[i] = P.m[i] * compressible_energy_i(P.rho[i], P.rho0, P.c0)
+        u_norm = math.sqrt(u2)
+        O.u_norm[i] = u_norm
+        O.mu_abs[i] = P.m[i] * u_norm
+
+    return sums
 
 
-def summary(u, rho, m, rho0, c0) -> dict:
-    """Kinetic energy E_K = 1/2 sum m|u|^2, compressible energy E_C = sum m e(rho) [spec §9.1],
-    total momentum P = sum m u, sum m|u| (the scale for momentum errors), max|u|, density range."""
-    ek, ec, P, mu_abs, umax, rmin, rmax = _sums(u, rho, m, rho0, c0)
-    out = {"E_K": ek, "E_C": ec}
-    for a, c in enumerate("xyz"[: u.shape[0]]):
-        out[f"P_{c}"] = float(P[a])
-    out.update({"sum_m_abs_u": mu_abs, "u_max": umax, "rho_min": rmin, "rho_max": rmax})
-    return out
+@lru_cache(maxsize=None)
+def health_body(DIM):
+    """flag[i]: NON_FINITE (position, velocity or density not finite), OUT_OF_BAND
+    (|rho/rho0 - 1| > band), LOST (outside the box on a non-periodic axis) or OK;
+    dev[i] = |rho_i/rho0 - 1|."""
+
+    @body(f"DIM={DIM}", stage="diagnostics.health")
+    def health(i, P, O):
+        finite = math.isfinite(P.rho[i])
+        lost = False
+        for a in range(DIM):
+            finite = finite and math.isfinite(P.x[a, i]) and math.isfinite(P.u[a, i])
+            if P.per[a] == 0:
+                s = P.x[a, i] - P.lo[a]
+                lost = lost or s < 0.0 or s >= P.length[a]
+        dev = abs(P.rho[i] / P.rho0 - 1.0)
+        O.dev[i] = dev
+        if not finite:
+            O.flag[i] = NON_FINITE
+        elif dev > P.band:
+            O.flag[i] = OUT_OF_BAND
+        elif lost:
+            O.flag[i] = LOST
+        else:
+            O.flag[i] = OK
+
+    return health
 
 
-def first_bad_particle(x, u, rho, rho0, band):
-    """(index, reason) of the first non-finite or out-of-band particle, or (None, '')."""
-    fin = np.isfinite(x).all(axis=0) & np.isfinite(u).all(axis=0) & np.isfinite(rho)
-    if not fin.all():
-        i = int(np.flatnonzero(~fin)[0])
-        return i, "non-finite position, velocity or density"
-    dev = np.abs(rho / rho0 - 1.0)
-    if (dev > band).any():
-        i = int(np.argmax(dev))
-        return i, f"density rho = {rho[i]:.6g} outside rho0 (1 +- {band:g})"
-    return None, ""
+@lru_cache(maxsize=None)
+def volume_body():
+    @body(stage="diagnostics.volume")
+    def volume(i, P, O):
+        O.V[i] = particle_volume_i(P.m[i], P.rho[i])
+
+    return volume
 
 
-def vorticity(x, u, V, nlist, h):
-    """Vorticity from the renormalised velocity gradient G_ab = <d u_a / d x_b>^L [Headway eq. 20]:
-    omega = G_yx - G_xy in 2D (shape (n,)), omega = curl u in 3D (shape (3, n)); units 1/s."""
-    from .operators import renormalised_gradient
-    G = [renormalised_gradient(x, V, np.ascontiguousarray(u[a]), nlist, h)
-         for a in range(u.shape[0])]
-    if u.shape[0] == 2:
-        return G[1][0] - G[0][1]
-    return np.stack([G[2][1] - G[1][2], G[0][2] - G[2][0], G[1][0] - G[0][1]])
+@lru_cache(maxsize=None)
+def vorticity_body(DIM):
+    """omega_i = curl of the renormalised velocity gradient G^L_i (scalar in 2D, vector in 3D),
+    z_i = 1/2 V_i |omega_i|^2."""
+    v = vector_ops(DIM)
+    op = sph_operators(DIM)
+
+    if DIM == 2:
+        @inline
+        def finish(i, c, acc, P, O):
+            B, G, grho, S = acc
+            w = v.curl(op.renormalised_vector(G, op.correction_inverse(B)))
+            O.omega[i] = w
+            O.z[i] = 0.5 * P.V[i] * w * w
+    else:
+        @inline
+        def finish(i, c, acc, P, O):
+            B, G, grho, S = acc
+            w = v.curl(op.renormalised_vector(G, op.correction_inverse(B)))
+            v.store(O.omega, i, w)
+            O.z[i] = 0.5 * P.V[i] * v.dot(w, w)
+
+    return gradient_pass(DIM, finish, "diagnostics.vorticity", "omega", CORRECTED=True,
+                         VELOCITY=True)
 
 
-def enstrophy(omega, V):
-    """Enstrophy Z = 1/2 sum_i V_i |omega_i|^2 (m^2/s^2 per unit depth in 2D); the standard
-    definition, not given in the seed."""
-    w2 = omega * omega if omega.ndim == 1 else (omega * omega).sum(axis=0)
-    return 0.5 * float(np.dot(V, w2))
+class Diagnostics:
+    """The global diagnostics of one run, on its backend (work arrays kept between calls)."""
+
+    def __init__(self, backend, dim: int):
+        self.backend = backend
+        self.dim = dim
+        self._n = None
+
+    def _work(self, n):
+        if self._n != n:
+            be, d = self.backend, self.dim
+            self._n = n
+            self._sums = SumsOut(be.empty(n), be.empty(n), be.empty((d, n)), be.empty(n),
+                                 be.empty(n))
+            self._health = HealthOut(be.empty(n, dtype=np.int64), be.empty(n))
+            self._vort = VorticityOut(be.empty(n) if d == 2 else be.empty((d, n)), be.empty(n))
+            self._V = VolumeOut(be.empty(n))
+
+    def summary(self, u, rho, m, rho0, c0) -> dict:
+        """E_K, E_C, momentum P_x.., sum m|u|, max|u|, rho_min, rho_max."""
+        be = self.backend
+        n = u.shape[1]
+        self._work(n)
+        o = self._sums
+        be.launch(sums_body(self.dim), n, SumsIn(u, rho, m, rho0, c0), o)
+        out = {"E_K": float(be.sum(o.ek)), "E_C": float(be.sum(o.ec))}
+        mom = be.to_host(be.sum(o.mom, axis=1))
+        for a, c in enumerate("xyz"[: self.dim]):
+            out[f"P_{c}"] = float(mom[a])
+        out.update({"sum_m_abs_u": float(be.sum(o.mu_abs)), "u_max": be.max(o.u_norm),
+                    "rho_min": be.min(rho), "rho_max": be.max(rho)})
+        return out
+
+    def first_bad_particle(self, x, u, rho, rho0, band, box) -> tuple[int | None, str]:
+        """(index, reason) of the first non-finite particle, else of the largest density
+        deviation beyond the band, else of the first particle outside the box on a
+        non-periodic axis; (None, '') when all are healthy."""
+        be = self.backend
+        n = x.shape[1]
+        self._work(n)
+        o = self._health
+        lo, length, per = box.arrays()
+        be.launch(health_body(self.dim), n, HealthIn(x, u, rho, rho0, band, lo, length, per), o)
+        if be.max(o.flag) <= OK:
+            return None, ""
+        flag = be.to_host(o.flag)
+        if (flag == NON_FINITE).any():
+            return int(np.flatnonzero(flag == NON_FINITE)[0]), \
+                "non-finite position, velocity or density"
+        if (flag == OUT_OF_BAND).any():
+            i = int(np.argmax(be.to_host(o.dev)))
+            return i, f"density rho = {float(be.to_host(rho)[i]):.6g} outside rho0 (1 +- {band:g})"
+        return int(np.flatnonzero(flag == LOST)[0]), "left the domain"
+
+    def vorticity(self, x, u, V, nlist, h):
+        """omega from the renormalised velocity gradient [Headway eq. 20]: (n,) in 2D, (3, n)
+        in 3D; units 1/s.  Also fills the enstrophy density of :meth:`enstrophy`."""
+        n = x.shape[1]
+        self._work(n)
+        self.backend.launch(vorticity_body(self.dim), n,
+                            VorticityIn(*geometry(x, nlist, h), u, V), self._vort)
+        return self._vort.omega
+
+    def volumes(self, m, rho):
+        """V_i = m_i / rho_i (a work array, overwritten by the next call)."""
+        n = m.shape[0]
+        self._work(n)
+        self.backend.launch(volume_body(), n, VolumeIn(m, rho), self._V)
+        return self._V.V
+
+    def enstrophy(self, x, u, rho, m, nlist, h) -> float:
+        """Enstrophy Z = 1/2 sum_i V_i |omega_i|^2 (m^2/s^2 per unit depth in 2D); the standard
+        definition, not given in the seed."""
+        self.vorticity(x, u, self.volumes(m, rho), nlist, h)
+        return float(self.backend.sum(self._vort.z))

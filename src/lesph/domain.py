@@ -1,17 +1,50 @@
-"""Rectangular box with any subset of axes periodic; minimum-image displacement.
+"""Rectangular box with any subset of axes periodic: the minimum image and the periodic wrap.
 
-Periodicity lives in the displacement function (as in JAX-MD): pair terms never see ghosts,
-they see the minimum-image displacement (``lesph.vec`` ``disp``, and the neighbour build).  Positions on a periodic axis are kept in
-[lo, lo + L) by :meth:`Box.wrap`, which maps a particle exactly on the upper face to the lower
-face exactly once.
+Periodicity lives in the displacement (as in JAX-MD): pair terms never see ghost particles, they
+see the minimum-image displacement :func:`minimum_image` (through ``lesph.vec`` ``disp``, the
+neighbour build, the skin check and the MLS gridding).  Positions on a periodic axis are kept
+in [lo, lo + L) by :func:`wrap_coordinate`, which maps a particle exactly on the upper face to
+the lower face exactly once.  Both are scalar functions written once; the backends run them in
+per-particle bodies (:func:`wrap_body`), and :meth:`Box.wrap` applies the same function to host
+arrays.
 """
 
 from __future__ import annotations
 
+import math
+from collections import namedtuple
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numba as nb
 import numpy as np
+
+from .gather import body, inline
+
+
+@inline
+def minimum_image(d, length, periodic):
+    """The minimum-image form of a coordinate difference d on an axis of the given length:
+    d - length if d > length/2, d + length if d < -length/2 (periodic axes only), else d."""
+    if periodic:
+        if d > 0.5 * length:
+            return d - length
+        if d < -0.5 * length:
+            return d + length
+    return d
+
+
+@inline
+def wrap_coordinate(s, length):
+    """s (a coordinate relative to the box's lower face) mapped into [0, length)."""
+    if s < 0.0 or s >= length:
+        s -= length * math.floor(s / length)
+        # floor-based reduction can land exactly on length for tiny negative s
+        if s >= length:
+            s -= length
+        if s < 0.0:
+            s = 0.0
+    return s
 
 
 @dataclass(frozen=True)
@@ -35,6 +68,7 @@ class Box:
 
     @property
     def length(self) -> np.ndarray:
+        """Edge lengths hi - lo per axis."""
         return np.array(self.hi, dtype=np.float64) - np.array(self.lo, dtype=np.float64)
 
     @property
@@ -47,38 +81,42 @@ class Box:
                 np.array(self.periodic, dtype=np.int64))
 
     def wrap(self, x: np.ndarray) -> None:
-        """Map positions (DIM, n) into [lo, hi) on periodic axes, in place."""
+        """Map host positions (DIM, n) into [lo, hi) on periodic axes, in place (the backends
+        wrap device positions with :func:`wrap_body`)."""
         lo, length, per = self.arrays()
-        wrap_positions(x, lo, length, per)
-
-    def outside(self, x: np.ndarray) -> np.ndarray:
-        """Indices of particles outside the box on a non-periodic axis (lost particles)."""
-        bad = np.zeros(x.shape[1], dtype=bool)
-        for a in range(self.dim):
-            if not self.periodic[a]:
-                bad |= (x[a] < self.lo[a]) | (x[a] >= self.hi[a])
-        return np.flatnonzero(bad)
+        _wrap_host(x, lo, length, per)
 
     def to_dict(self) -> dict:
         return {"lo": list(self.lo), "hi": list(self.hi), "periodic": list(self.periodic)}
 
 
 @nb.njit(cache=True)
-def wrap_positions(x, lo, length, per):
-    """In-place periodic wrap into [lo, lo + L); exact for points on the faces."""
-    dim, n = x.shape
-    for a in range(dim):
-        if per[a] == 0:
-            continue
-        L = length[a]
-        l0 = lo[a]
-        for i in range(n):
-            s = x[a, i] - l0
-            if s < 0.0 or s >= L:
-                s -= L * np.floor(s / L)
-                # floor-based reduction can land exactly on L for tiny negative s
-                if s >= L:
-                    s -= L
-                if s < 0.0:
-                    s = 0.0
-            x[a, i] = l0 + s
+def _wrap_host(x, lo, length, per):
+    for a in range(x.shape[0]):
+        if per[a]:
+            for i in range(x.shape[1]):
+                x[a, i] = lo[a] + wrap_coordinate(x[a, i] - lo[a], length[a])
+
+
+@lru_cache(maxsize=None)
+def wrap_body(DIM):
+    """Pointwise body: x_i wrapped into the box on its periodic axes, in place
+    (inputs x, lo, length, per; output x)."""
+
+    @body(f"DIM={DIM}", stage="domain.wrap", fastmath=False)
+    def wrap(i, P, O):
+        for a in range(DIM):
+            if P.per[a]:
+                O.x[a, i] = P.lo[a] + wrap_coordinate(P.x[a, i] - P.lo[a], P.length[a])
+
+    return wrap
+
+
+WrapIn = namedtuple("WrapIn", "x lo length per", module=__name__)
+WrapOut = namedtuple("WrapOut", "x")
+
+
+def wrap(backend, box: Box, x) -> None:
+    """Wrap device positions x (DIM, n) into the box, in place, on ``backend``."""
+    lo, length, per = box.arrays()
+    backend.launch(wrap_body(box.dim), x.shape[1], WrapIn(x, lo, length, per), WrapOut(x))

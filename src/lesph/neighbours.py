@@ -1,89 +1,68 @@
-"""Cell-linked list (counting sort) and a fixed-capacity Verlet neighbour list with skin.
+"""Cell-linked list and a fixed-capacity Verlet neighbour table with skin.
 
 How it works
 ------------
 * The box is cut into ``nc_a = floor(L_a / r_c)`` cells per axis (``r_c = R + skin``), so every
   neighbour of a particle lies in its own or an adjacent cell (3^DIM cells).
-* Particles are binned and ordered by cell with a stable counting sort (O(n)); ``order`` lists
-  particle indices cell after cell, ``cell_start`` the first slot of each cell.
-* The neighbour list is a dense ``(n, cap)`` int32 table (plus a count per particle) of all j != i
-  with minimum-image distance < r_c, built by a parallel gather over particles (each row written
+* The backend sorts the particles by cell (``Backend.sort_cells``: ``order`` lists particle
+  indices cell after cell, ``cell_start`` the first slot of each cell).
+* The neighbour table is a dense ``(n, cap)`` int32 array (plus a count per particle) of all
+  j != i with minimum-image distance < r_c, built by a gather over particles (each row written
   by one thread: no atomics, same order for any thread count).  Rows that overflow ``cap`` are
   counted and the table is regrown and rebuilt (JAX-MD-style fixed capacity with overflow check).
-* With a skin the list stays valid while no particle has moved more than skin/2 since the build
+* With a skin the table stays valid while no particle has moved more than skin/2 since the build
   (two particles approach by at most ``skin``), so it is reused across RK stages and steps;
-  :meth:`NeighbourList.valid` checks that exactly.  With ``skin = 0`` the list is rebuilt at every
-  right-hand-side evaluation.
+  :meth:`NeighbourList.valid` checks that exactly.  With ``skin = 0`` the table is rebuilt at
+  every right-hand-side evaluation.
 * At every rebuild at a step boundary the particles are physically reordered by cell
   (``Simulation`` applies the permutation to every per-particle array), so the neighbours of i
   are close to i in memory.
 
-Cells are numbered x-fastest: ``c = cx + nx (cy + ny cz)``.
+Cells are numbered x-fastest: ``c = cx + nx (cy + ny cz)`` (:func:`cell_index`).
 """
 
 from __future__ import annotations
 
+import math
 from collections import namedtuple
 from functools import lru_cache
 
-import numba as nb
 import numpy as np
 
-from .backends import cpu
-from .domain import Box
+from .domain import Box, minimum_image
+from .gather import body, inline
 from .vec import vector_ops
 
-
-class NeighbourOverflow(RuntimeError):
-    pass
-
-
-@nb.njit(cache=True)
-def _cell_coords(x, lo, inv_cs, nc, coords):
-    dim, n = x.shape
-    for i in range(n):
-        for a in range(dim):
-            c = int(np.floor((x[a, i] - lo[a]) * inv_cs[a]))
-            # rounding can put a point just below the upper face into cell nc; points on a
-            # non-periodic axis outside the box are clamped (they are reported as lost elsewhere)
-            if c >= nc[a]:
-                c = nc[a] - 1
-            if c < 0:
-                c = 0
-            coords[a, i] = c
+# initial row capacity: the expected count in the cutoff disc or sphere times CAP_MARGIN plus
+# CAP_EXTRA; an overflowing build regrows to REGROW times the largest row plus CAP_EXTRA / 2
+CAP_MARGIN = 1.3
+CAP_EXTRA = 8
+REGROW = 1.2
 
 
-@nb.njit(cache=True)
-def counting_sort_cells(x, lo, inv_cs, nc):
-    """Stable counting sort of particles by cell. Returns (order, cell_start, coords)."""
-    dim, n = x.shape
-    coords = np.empty((dim, n), dtype=np.int64)
-    _cell_coords(x, lo, inv_cs, nc, coords)
-    ncell = 1
-    for a in range(dim):
-        ncell *= nc[a]
-    cell = np.empty(n, dtype=np.int64)
-    for i in range(n):
+@inline
+def cell_coordinate(x_a, lo_a, inv_cs_a, nc_a):
+    """Integer cell coordinate of position x_a on one axis.  Rounding can put a point just
+    below the upper face into cell nc; points outside the box on a non-periodic axis are
+    clamped (they are reported as lost by the health check)."""
+    c = int(math.floor((x_a - lo_a) * inv_cs_a))
+    if c >= nc_a:
+        c = nc_a - 1
+    if c < 0:
         c = 0
-        for a in range(dim - 1, -1, -1):
-            c = c * nc[a] + coords[a, i]
-        cell[i] = c
-    cell_start = np.zeros(ncell + 1, dtype=np.int64)
-    for i in range(n):
-        cell_start[cell[i] + 1] += 1
-    for c in range(ncell):
-        cell_start[c + 1] += cell_start[c]
-    fill = cell_start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        c = cell[i]
-        order[fill[c]] = i
-        fill[c] += 1
-    return order, cell_start, coords
+    return c
 
 
-BuildIn = namedtuple("BuildIn", "x order cell_start coords nc L per rc2", module=__name__)
+@inline
+def cell_index(cx, cy, cz, nx, ny):
+    """Linear cell index, x fastest (cz = 0 in 2D)."""
+    return cx + nx * (cy + ny * cz)
+
+
+BuildIn = namedtuple("BuildIn", "x order cell_start coords nc length per rc2", module=__name__)
 BuildOut = namedtuple("BuildOut", "nbr count")
+DisplacementIn = namedtuple("DisplacementIn", "x x0 length per", module=__name__)
+DisplacementOut = namedtuple("DisplacementOut", "d2")
 
 
 @lru_cache(maxsize=None)
@@ -95,10 +74,10 @@ def build_body(DIM):
     v = vector_ops(DIM)
     load, tup, disp, dot = v.load, v.tup, v.disp, v.dot
 
-    @cpu.body(f"DIM={DIM}")
-    def body(i, P, O):
+    @body(f"DIM={DIM}", stage="neighbours.build")
+    def build(i, P, O):
         x, order, cell_start, coords, nbr = P.x, P.order, P.cell_start, P.coords, O.nbr
-        L, per, nc = tup(P.L), tup(P.per), tup(P.nc)
+        length, per, nc = tup(P.length), tup(P.per), tup(P.nc)
         rc2 = P.rc2
         cap = nbr.shape[1]
         xi = load(x, i)
@@ -126,49 +105,47 @@ def build_body(DIM):
                         if per[0] == 0:
                             continue
                         kx = kx % nc[0]
-                    c = kx + nc[0] * (ky + nc[1] * kz)
+                    c = cell_index(kx, ky, kz, nc[0], nc[1])
                     for s in range(cell_start[c], cell_start[c + 1]):
                         j = order[s]
-                        x_ji = disp(xi, load(x, j), L, per)
+                        x_ji = disp(xi, load(x, j), length, per)
                         if m < cap:        # always true unless the row overflows
                             nbr[i, m] = j
                         m += (dot(x_ji, x_ji) < rc2) & (j != i)
         O.count[i] = m
 
-    return body
+    return build
 
 
-@nb.njit(cache=True)
-def _max_displacement2(x, x0, length, per):
-    dim, n = x.shape
-    best = 0.0
-    for i in range(n):
-        r2 = 0.0
-        for a in range(dim):
-            d = x[a, i] - x0[a, i]
-            if per[a]:
-                if d > 0.5 * length[a]:
-                    d -= length[a]
-                elif d < -0.5 * length[a]:
-                    d += length[a]
-            r2 += d * d
-        if r2 > best:
-            best = r2
-    return best
+@lru_cache(maxsize=None)
+def displacement_body(DIM):
+    """d2[i] = |x_i - x0_i|^2 with the minimum image: how far particle i moved since x0."""
+
+    @body(f"DIM={DIM}", stage="neighbours.displacement", fastmath=False)
+    def displacement(i, P, O):
+        d2 = 0.0
+        for a in range(DIM):
+            d = minimum_image(P.x[a, i] - P.x0[a, i], P.length[a], P.per[a])
+            d2 += d * d
+        O.d2[i] = d2
+
+    return displacement
 
 
 class NeighbourList:
-    """Neighbour table for all pairs closer than ``radius + skin`` in a :class:`Box`.
+    """Neighbour table for all pairs closer than ``radius + skin`` in a :class:`Box`, on the
+    arrays of ``backend``.
 
     Attributes after :meth:`build`: ``nbr`` (n, cap) int32, ``count`` (n,) int32, and the
     positions ``x_build`` the table was built from.
     """
 
-    def __init__(self, box: Box, radius: float, skin: float = 0.0, cap: int | None = None):
+    def __init__(self, box: Box, radius: float, skin: float, backend, cap: int | None = None):
         if radius <= 0:
             raise ValueError("neighbour radius must be positive")
         if skin < 0:
             raise ValueError("neighbour skin must be >= 0")
+        self.backend = backend
         self.box = box
         self.radius = float(radius)
         self.skin = float(skin)
@@ -183,62 +160,71 @@ class NeighbourList:
         self.nc = np.maximum(nc, 1)
         self.inv_cs = self.nc / self.length
         self.cap = int(cap) if cap else 0
-        self.nbr = np.zeros((0, 0), dtype=np.int32)
-        self.count = np.zeros(0, dtype=np.int32)
+        self.nbr = backend.zeros((0, 0), dtype=np.int32)
+        self.count = backend.zeros(0, dtype=np.int32)
+        self._d2 = None
         self.x_build = None
         self.builds = 0
 
-    def sort(self, x: np.ndarray):
+    def sort(self, x):
         """Cell permutation of the particles: (order, cell_start, coords)."""
-        return counting_sort_cells(x, self.lo, self.inv_cs, self.nc)
+        return self.backend.sort_cells(x, self.lo, self.inv_cs, self.nc)
 
-    def build(self, x: np.ndarray, sorted_data=None) -> None:
+    def build(self, x, sorted_data=None) -> None:
         """Build the table from positions ``x`` (DIM, n), wrapped into the box."""
+        be = self.backend
         order, cell_start, coords = sorted_data if sorted_data is not None else self.sort(x)
         n = x.shape[1]
         if self.cap == 0:
-            # expected count in the cutoff sphere from the mean density, plus margin
             dens = n / float(np.prod(self.length))
             vol = np.pi * self.rc ** 2 if x.shape[0] == 2 else 4.0 / 3.0 * np.pi * self.rc ** 3
-            self.cap = max(16, int(1.3 * dens * vol) + 8)
+            self.cap = max(16, int(CAP_MARGIN * dens * vol) + CAP_EXTRA)
         while True:
             if self.nbr.shape != (n, self.cap):
-                self.nbr = np.empty((n, self.cap), dtype=np.int32)
-                self.count = np.empty(n, dtype=np.int32)
-            cpu.launch(build_body(x.shape[0]), n,
-                       BuildIn(x, order, cell_start, coords, self.nc, self.length, self.per,
-                               self.rc * self.rc), BuildOut(self.nbr, self.count))
-            mx = int(self.count.max()) if n else 0
+                self.nbr = be.empty((n, self.cap), dtype=np.int32)
+                self.count = be.empty(n, dtype=np.int32)
+            be.launch(build_body(x.shape[0]), n,
+                      BuildIn(x, order, cell_start, coords, self.nc, self.length, self.per,
+                              self.rc * self.rc), BuildOut(self.nbr, self.count))
+            mx = int(be.max(self.count)) if n else 0
             if mx <= self.cap:
                 break
-            self.cap = int(mx * 1.2) + 4
-        self.x_build = x.copy()
+            self.cap = int(mx * REGROW) + CAP_EXTRA // 2
+        self.x_build = be.copy(x)
         self.builds += 1
 
-    def reorder_and_build(self, x: np.ndarray) -> np.ndarray:
+    def reorder_and_build(self, x):
         """Sort the particles by cell and build the table on the sorted positions.
 
         Returns ``order`` (new particle k is old particle order[k]); the caller must apply it
         to every per-particle array, ``x`` included, which is built from as ``x[:, order]``.
         """
+        be = self.backend
         order, cell_start, coords = self.sort(x)
-        self.build(np.ascontiguousarray(x[:, order]),
-                   (np.arange(x.shape[1]), cell_start, np.ascontiguousarray(coords[:, order])))
+        n = x.shape[1]
+        self.build(be.permute(x, order),
+                   (be.to_device(np.arange(n)), cell_start, be.permute(coords, order)))
         return order
 
-    def valid(self, x: np.ndarray) -> bool:
+    def valid(self, x) -> bool:
         """True while every particle is within skin/2 of where the table was built."""
         if self.x_build is None or self.x_build.shape != x.shape:
             return False
         if self.skin == 0.0:
             return False
-        d2 = _max_displacement2(x, self.x_build, self.length, self.per)
-        return d2 < (0.5 * self.skin) ** 2
+        be = self.backend
+        n = x.shape[1]
+        if self._d2 is None or self._d2.shape[0] != n:
+            self._d2 = be.empty(n)
+        be.launch(displacement_body(x.shape[0]), n,
+                  DisplacementIn(x, self.x_build, self.length, self.per), DisplacementOut(self._d2))
+        return be.max(self._d2) < (0.5 * self.skin) ** 2
 
     def pairs(self) -> set[tuple[int, int]]:
         """All (i, j) in the table (for tests)."""
+        nbr, count = self.backend.to_host(self.nbr), self.backend.to_host(self.count)
         out = set()
-        for i in range(self.count.size):
-            for j in self.nbr[i, : self.count[i]]:
+        for i in range(count.size):
+            for j in nbr[i, : count[i]]:
                 out.add((i, int(j)))
         return out

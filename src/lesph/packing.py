@@ -28,50 +28,34 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 
-from . import kernels, operators
-from .backends import cpu
 from .domain import Box
-from .io import atomic_write
+from .gather import inline, inputs
+from .io.atomic import atomic_write
+from .kernels import kernel_radius, smoothing_length
 from .neighbours import NeighbourList
-from .physics.packing import packing_force_ij
+from .operators import geometry, kernel_sum_pass
+from .physics.packing import packing_damping, packing_kick_i
 from .vec import vector_ops
 
-PackIn = operators.inputs("PackIn", "V0", __name__)
+PackIn = inputs("PackIn", "V", __name__)
+PackOut = namedtuple("PackOut", "gamma grad")
 
 TOL = 5e-4          # stop when max_i h |grad Gamma_i| < TOL (and the motion has died out)
 MAX_ITER = 10000
-PackOut = namedtuple("PackOut", "gamma grad")
 
 
 @lru_cache(maxsize=None)
 def packing_body(DIM):
+    """Gamma_i = sum_j W_ij V0 and grad Gamma_i = sum_j grad_i W_ij V0 (self included)."""
     v = vector_ops(DIM)
-    load, tup, store, zero, disp, dot, scale, axpy = (
-        v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy)
-    W = kernels.wendland_c2_W
-    F = kernels.wendland_c2_F
 
-    @cpu.body(f"DIM={DIM}")
-    def body(i, P, O):
-        x, nbr = P.x, P.nbr
-        L, per = tup(P.L), tup(P.per)
-        h, alpha, R2, V0 = P.h, P.alpha, P.R2, P.V0
-        xi = load(x, i)
-        gam = W(0.0, h, alpha) * V0
-        g = zero()
-        for k in range(P.nnbr[i]):
-            j = nbr[i, k]
-            x_ji = disp(xi, load(x, j), L, per)
-            r2 = dot(x_ji, x_ji)
-            if r2 >= R2:
-                continue
-            r = np.sqrt(r2)
-            gam += W(r, h, alpha) * V0
-            g = axpy(packing_force_ij(V0), scale(-F(r, h, alpha), x_ji), g)
-        O.gamma[i] = gam
-        store(O.grad, i, g)
+    @inline
+    def finish(i, acc, P, O):
+        gamma, grad, mW = acc
+        O.gamma[i] = gamma
+        v.store(O.grad, i, grad)
 
-    return body
+    return kernel_sum_pass(DIM, finish, "packing.kernel_sum", "grad", GRADIENT=True)
 
 
 @dataclass
@@ -85,10 +69,15 @@ class Packing:
 
 
 def pack(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1, tol: float = TOL,
-         max_iter: int = MAX_ITER, h_dx: float = 2.0, progress=None) -> Packing:
-    """Pack (L/dx)^dim particles in the periodic box [0, L)^dim."""
+         max_iter: int = MAX_ITER, progress=None, backend=None) -> Packing:
+    """Pack (L/dx)^dim particles in the periodic box [0, L)^dim.  Packing is pre-processing on
+    host arrays: ``backend`` must be a CPU backend (default: one that keeps the process's
+    thread count)."""
+    if backend is None:
+        from .backends import make
+        backend = make("cpu", None)
     dx = L / L_dx
-    h = h_dx * dx
+    h = smoothing_length(dx)
     n = L_dx ** dim
     box = Box((0.0,) * dim, (L,) * dim, (True,) * dim)
     rng = np.random.default_rng(seed)
@@ -99,18 +88,20 @@ def pack(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1, tol: float = TO
     beta = 2.0 * cp * cp
     zeta = cp / h
     dt = 0.1 * h / cp
-    nl = NeighbourList(box, kernels.SUPPORT_Q * h, 1.0 * dx)
+    nl = NeighbourList(box, kernel_radius(h), 1.0 * dx, backend)
     out = PackOut(np.empty(n), np.empty((dim, n)))
+    V = np.full(n, V0)
     body = packing_body(dim)
+    damping = packing_damping(zeta, dt)
     it = 0
     converged = False
     for it in range(1, max_iter + 1):
         if not nl.valid(x):
             order = nl.reorder_and_build(x)
-            x = np.ascontiguousarray(x[:, order])
-            u = np.ascontiguousarray(u[:, order])
-        cpu.launch(body, n, PackIn(*operators.geometry(x, nl, h), V0), out)
-        residual, ke = _kick_drift(x, u, out.grad, dt, beta, 1.0 / (1.0 + zeta * dt), h)
+            x = backend.permute(x, order)
+            u = backend.permute(u, order)
+        backend.launch(body, n, PackIn(*geometry(x, nl, h), V), out)
+        residual, ke = _kick_drift(x, u, out.grad, dt, beta, damping, h)
         box.wrap(x)
         if residual < tol and ke < (tol * cp) ** 2:
             converged = True
@@ -119,16 +110,17 @@ def pack(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1, tol: float = TO
             progress(it, residual)
     if not nl.valid(x):
         nl.build(x)
-    cpu.launch(body, n, PackIn(*operators.geometry(x, nl, h), V0), out)
-    return Packing(x, h * float(np.sqrt((out.grad ** 2).sum(axis=0)).max()),
-                   float(out.gamma.std()), float(out.gamma.mean()), it, converged)
+    backend.launch(body, n, PackIn(*geometry(x, nl, h), V), out)
+    return Packing(x, h * backend.max_norm(out.grad), float(out.gamma.std()),
+                   float(out.gamma.mean()), it, converged)
 
 
 @nb.njit(cache=True)
-def _kick_drift(x, u, grad, dt, beta, damp, h):
-    """Damped kick u <- (u - dt beta grad Gamma) / (1 + zeta dt), mean velocity removed, drift
-    x <- x + dt u.  Returns the residual max h |grad Gamma| and the kinetic energy per particle
-    before the kick (of the state that grad Gamma belongs to)."""
+def _kick_drift(x, u, grad, dt, beta, damping, h):
+    """Damped kick (:func:`lesph.physics.packing.packing_kick_i`), mean velocity removed, drift
+    x <- x + dt u, on host arrays (a serial loop: the mean is summed in particle order).
+    Returns the residual max h |grad Gamma| and the kinetic energy per particle before the kick
+    (of the state that grad Gamma belongs to)."""
     dim, n = x.shape
     res2 = 0.0
     ke = 0.0
@@ -138,7 +130,7 @@ def _kick_drift(x, u, grad, dt, beta, damp, h):
         for a in range(dim):
             g2 += grad[a, i] * grad[a, i]
             ke += 0.5 * u[a, i] * u[a, i]
-            u[a, i] = (u[a, i] - dt * beta * grad[a, i]) * damp
+            u[a, i] = packing_kick_i(u[a, i], grad[a, i], dt, beta, damping)
             mean[a] += u[a, i]
         if g2 > res2:
             res2 = g2

@@ -1,4 +1,5 @@
-"""Particle state as a structure of arrays; vectors stored (DIM, n), float64."""
+"""Particle state as a structure of arrays; vectors stored (DIM, n), float64, on a backend's
+device (host NumPy arrays for the CPU backend)."""
 
 from __future__ import annotations
 
@@ -18,11 +19,11 @@ class Particles:
     id: np.ndarray     # (n,) int64 original index, follows the particle through reorderings
 
     def __post_init__(self):
-        self.x = np.ascontiguousarray(self.x, dtype=np.float64)
-        self.u = np.ascontiguousarray(self.u, dtype=np.float64)
-        self.rho = np.ascontiguousarray(self.rho, dtype=np.float64)
-        self.m = np.ascontiguousarray(self.m, dtype=np.float64)
-        self.id = np.ascontiguousarray(self.id, dtype=np.int64)
+        for f in ("x", "u", "rho", "m"):
+            if getattr(self, f).dtype != np.float64:
+                raise ValueError(f"{f} must be float64, got {getattr(self, f).dtype}")
+        if self.id.dtype != np.int64:
+            raise ValueError(f"id must be int64, got {self.id.dtype}")
         d, n = self.x.shape
         if d not in (2, 3):
             raise ValueError(f"positions must be (DIM, n) with DIM 2 or 3, got {self.x.shape}")
@@ -43,11 +44,7 @@ class Particles:
 
     FIELDS = ("x", "u", "rho", "m", "id")
 
-    def permute(self, order: np.ndarray) -> None:
-        """Reorder every particle array: new particle k is old particle order[k]."""
+    def permute(self, order, backend) -> None:
+        """Reorder every particle array on ``backend``: new particle k is old particle order[k]."""
         for f in self.FIELDS:
-            a = getattr(self, f)
-            setattr(self, f, np.ascontiguousarray(a[..., order]))
-
-    def copy(self) -> "Particles":
-        return Particles(*(getattr(self, f).copy() for f in self.FIELDS))
+            setattr(self, f, backend.permute(getattr(self, f), order))

@@ -25,7 +25,7 @@ from pathlib import Path
 from . import report
 from .config import ConfigError, load_toml
 from .runconfig import resolve
-from .simulation import changed_keys
+from .rundir import changed_keys
 
 SCHEMES3 = ("sps", "delta_les", "ql_delta_les")
 

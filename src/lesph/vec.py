@@ -1,9 +1,10 @@
 """Small-vector algebra on tuples, specialised for a compile-time dimension.
 
-Pair and particle bodies are written once, dimension-generic, in terms of these helpers; the
-factory :func:`vector_ops` returns njit functions for DIM = 2 or 3, so that a 2D run carries no
-dead z row (design notes §4).  Vectors are UniTuples of length DIM, matrices row-major UniTuples
-of length DIM*DIM.  Everything is ``inline="always"`` so a numba.cuda kernel can call it too.
+Bodies are written once, dimension-generic, in terms of these helpers; the factory
+:func:`vector_ops` returns inline njit functions for DIM = 2 or 3, so that a 2D run carries no
+dead z row.  Vectors are UniTuples of length DIM, matrices row-major UniTuples of length
+DIM*DIM (``M[a*DIM + b]``).  Everything is inlined at Numba IR level, so the same helpers serve
+CPU launchers and CUDA kernels.
 
 Performance rule: helpers called inside a pair loop take tuples and scalars, never arrays other
 than the one they load from.  Passing the box arrays into an inlined helper made every pair pay
@@ -12,19 +13,15 @@ for reference counting, which cost 40 % on one thread and most of the 2-thread s
 
 from __future__ import annotations
 
+import types
 from functools import lru_cache
-from types import SimpleNamespace
 
-import numba as nb
-
-
-def _jit(f):
-    # no cache=True: these closures are compiled into the (cached) launchers that use them
-    return nb.njit(inline="always")(f)
+from .domain import minimum_image
+from .gather import inline as _jit
 
 
 @lru_cache(maxsize=None)
-def vector_ops(DIM: int) -> SimpleNamespace:
+def vector_ops(DIM: int) -> types.ModuleType:
     if DIM == 2:
         @_jit
         def load(a, i):
@@ -45,21 +42,10 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             return (0.0, 0.0)
 
         @_jit
-        def disp(xi, xj, L, per):
-            """Minimum-image x_j - x_i (= x_ji); L and per are tuples (box lengths, periodic)."""
-            d0 = xj[0] - xi[0]
-            d1 = xj[1] - xi[1]
-            if per[0]:
-                if d0 > 0.5 * L[0]:
-                    d0 -= L[0]
-                elif d0 < -0.5 * L[0]:
-                    d0 += L[0]
-            if per[1]:
-                if d1 > 0.5 * L[1]:
-                    d1 -= L[1]
-                elif d1 < -0.5 * L[1]:
-                    d1 += L[1]
-            return (d0, d1)
+        def disp(xi, xj, length, per):
+            """Minimum-image x_j - x_i (= x_ji); length and per are tuples (box edges, periodic)."""
+            return (minimum_image(xj[0] - xi[0], length[0], per[0]),
+                    minimum_image(xj[1] - xi[1], length[1], per[1]))
 
         @_jit
         def dot(a, b):
@@ -95,6 +81,22 @@ def vector_ops(DIM: int) -> SimpleNamespace:
                     A[2] * B[0] + A[3] * B[1], A[2] * B[2] + A[3] * B[3])
 
         @_jit
+        def sym(M):
+            """(M + M^T) / 2."""
+            o = 0.5 * (M[1] + M[2])
+            return (M[0], o, o, M[3])
+
+        @_jit
+        def trace(M):
+            return M[0] + M[3]
+
+        @_jit
+        def curl(G):
+            """Curl of the field whose gradient is G (G[a*2 + b] = d u_a / d x_b): the scalar
+            d u_y/dx - d u_x/dy."""
+            return G[2] - G[1]
+
+        @_jit
         def mload(a, i):
             return (a[0, i], a[1, i], a[2, i], a[3, i])
 
@@ -106,12 +108,16 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             a[3, i] = M[3]
 
         @_jit
+        def det(M):
+            return M[0] * M[3] - M[1] * M[2]
+
+        @_jit
         def inverse(M, tiny):
             """Inverse of a 2x2 matrix; the identity when |det| <= tiny (degenerate support)."""
-            det = M[0] * M[3] - M[1] * M[2]
-            if abs(det) <= tiny:
+            d = det(M)
+            if abs(d) <= tiny:
                 return (1.0, 0.0, 0.0, 1.0)
-            r = 1.0 / det
+            r = 1.0 / d
             return (M[3] * r, -M[1] * r, -M[2] * r, M[0] * r)
 
     elif DIM == 3:
@@ -134,20 +140,11 @@ def vector_ops(DIM: int) -> SimpleNamespace:
             return (0.0, 0.0, 0.0)
 
         @_jit
-        def _mi(d, L, p):
-            if p:
-                if d > 0.5 * L:
-                    return d - L
-                if d < -0.5 * L:
-                    return d + L
-            return d
-
-        @_jit
-        def disp(xi, xj, L, per):
-            """Minimum-image x_j - x_i (= x_ji); L and per are tuples (box lengths, periodic)."""
-            return (_mi(xj[0] - xi[0], L[0], per[0]),
-                    _mi(xj[1] - xi[1], L[1], per[1]),
-                    _mi(xj[2] - xi[2], L[2], per[2]))
+        def disp(xi, xj, length, per):
+            """Minimum-image x_j - x_i (= x_ji); length and per are tuples (box edges, periodic)."""
+            return (minimum_image(xj[0] - xi[0], length[0], per[0]),
+                    minimum_image(xj[1] - xi[1], length[1], per[1]),
+                    minimum_image(xj[2] - xi[2], length[2], per[2]))
 
         @_jit
         def dot(a, b):
@@ -191,6 +188,23 @@ def vector_ops(DIM: int) -> SimpleNamespace:
                     A[6] * B[6] + A[7] * B[7] + A[8] * B[8])
 
         @_jit
+        def sym(M):
+            """(M + M^T) / 2."""
+            a = 0.5 * (M[1] + M[3])
+            b = 0.5 * (M[2] + M[6])
+            c = 0.5 * (M[5] + M[7])
+            return (M[0], a, b, a, M[4], c, b, c, M[8])
+
+        @_jit
+        def trace(M):
+            return M[0] + M[4] + M[8]
+
+        @_jit
+        def curl(G):
+            """Curl of the field whose gradient is G (G[a*3 + b] = d u_a / d x_b)."""
+            return (G[7] - G[5], G[2] - G[6], G[3] - G[1])
+
+        @_jit
         def mload(a, i):
             return (a[0, i], a[1, i], a[2, i], a[3, i], a[4, i], a[5, i], a[6, i], a[7, i], a[8, i])
 
@@ -200,19 +214,34 @@ def vector_ops(DIM: int) -> SimpleNamespace:
                 a[k, i] = M[k]
 
         @_jit
+        def det(M):
+            return (M[0] * (M[4] * M[8] - M[5] * M[7]) + M[1] * (M[5] * M[6] - M[3] * M[8])
+                    + M[2] * (M[3] * M[7] - M[4] * M[6]))
+
+        @_jit
         def inverse(M, tiny):
             """Inverse of a 3x3 matrix (adjugate / det); the identity when |det| <= tiny."""
             c00 = M[4] * M[8] - M[5] * M[7]
             c01 = M[5] * M[6] - M[3] * M[8]
             c02 = M[3] * M[7] - M[4] * M[6]
-            det = M[0] * c00 + M[1] * c01 + M[2] * c02
-            if abs(det) <= tiny:
+            d = M[0] * c00 + M[1] * c01 + M[2] * c02
+            if abs(d) <= tiny:
                 return (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-            r = 1.0 / det
+            r = 1.0 / d
             return (c00 * r, (M[2] * M[7] - M[1] * M[8]) * r, (M[1] * M[5] - M[2] * M[4]) * r,
                     c01 * r, (M[0] * M[8] - M[2] * M[6]) * r, (M[2] * M[3] - M[0] * M[5]) * r,
                     c02 * r, (M[1] * M[6] - M[0] * M[7]) * r, (M[0] * M[4] - M[1] * M[3]) * r)
     else:
         raise ValueError(f"DIM must be 2 or 3, got {DIM}")
 
-    return SimpleNamespace(**{k: v for k, v in locals().items() if callable(v) and not k.startswith("_")})
+    return namespace(f"lesph.vec.ops{DIM}",
+                     {k: f for k, f in locals().items() if callable(f) and not k.startswith("_")})
+
+
+def namespace(name: str, functions: dict) -> types.ModuleType:
+    """A module object holding ``functions``: Numba resolves attribute access on a module
+    captured by a closure (``v.dot(a, b)`` inside a body), not on other Python objects."""
+    m = types.ModuleType(name)
+    for k, f in functions.items():
+        setattr(m, k, f)
+    return m

@@ -6,7 +6,7 @@ import pytest
 from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.delta_sph import DeltaSPH
-from helpers import disordered, periodic_box
+from helpers import BE, disordered, periodic_box
 
 
 def random_state(dim, n, seed):
@@ -18,7 +18,7 @@ def random_state(dim, n, seed):
     m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
     setup = Setup(dim=dim, box=periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0, c0=10.0,
                   nu=0.01, U=1.0)
-    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx)
+    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
     nl.build(x)
     return setup, nl, x, u, rho, m
 
@@ -30,7 +30,7 @@ CASES = [(2, 24, 0), (2, 24, 1), (2, 24, 2), (3, 14, 0)]
 @pytest.mark.parametrize("terms", [("pressure",), ("viscous",), None])
 def test_momentum_conserved_per_term(dim, n, seed, terms):
     setup, nl, x, u, rho, m = random_state(dim, n, seed)
-    r = DeltaSPH({"delta": 0.1}, setup).rhs(x, u, rho, m, nl, terms)
+    r = DeltaSPH({"delta": 0.1}, setup, BE).rhs(x, u, rho, m, nl, terms)
     f = m * r.dudt
     scale = np.sqrt((f * f).sum(axis=0)).sum()
     assert scale > 0
@@ -43,7 +43,7 @@ def test_diffusion_conserves_volume_weighted_density(dim, n, seed):
     # a density field with large gradients so that the diffusion is far from zero
     rho = 1.0 + 0.01 * np.sin(2 * np.pi * 3 * x[0]) * np.cos(2 * np.pi * 2 * x[1])
     rho += 0.002 * np.random.default_rng(seed).uniform(-1, 1, rho.size)
-    r = DeltaSPH({"delta": 0.1}, setup).rhs(x, u, rho, m, nl, ("diffusion",))
+    r = DeltaSPH({"delta": 0.1}, setup, BE).rhs(x, u, rho, m, nl, ("diffusion",))
     V = m / rho
     s = V * r.drhodt
     assert np.abs(s).sum() > 0
@@ -54,14 +54,14 @@ def test_diffusion_conserves_volume_weighted_density(dim, n, seed):
 def test_unknown_term_rejected():
     setup, nl, x, u, rho, m = random_state(2, 20, 0)
     with pytest.raises(ValueError, match="unknown delta_sph terms"):
-        DeltaSPH({"delta": 0.1}, setup).rhs(x, u, rho, m, nl, ("gravity",))
+        DeltaSPH({"delta": 0.1}, setup, BE).rhs(x, u, rho, m, nl, ("gravity",))
 
 
 def test_diffusion_vanishes_for_linear_density_interior():
     """psi_ij . grad W sums vanish for a linear density (renormalised correction)."""
     setup, nl, x, u, rho, m = random_state(2, 30, 4)
     rho = 1.0 + 0.01 * (x[0] - 0.3 * x[1])
-    r = DeltaSPH({"delta": 0.1}, setup).rhs(x, u, rho, m, nl, ("diffusion",))
+    r = DeltaSPH({"delta": 0.1}, setup, BE).rhs(x, u, rho, m, nl, ("diffusion",))
     R = 4 * setup.dx
     inner = np.all((x > 2 * R) & (x < 1 - 2 * R), axis=0)   # gradient and its neighbours interior
     assert inner.sum() > 20
@@ -77,7 +77,7 @@ def test_taylor_green_rates_match_analytic_on_perturbed_lattice():
     resolution: the square lattice's fourth kernel moment is anisotropic; see validation/.)"""
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
-    sim = Simulation(resolve({"taylor_green": {"L_dx": 100, "perturb": 0.3}}))
+    sim = Simulation(resolve({"scheme": "delta_sph", "taylor_green": {"L_dx": 100, "start": "lattice", "perturb": 0.3}}))
     sim.initialise()
     st = sim.state
     k = 2 * np.pi

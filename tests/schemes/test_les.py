@@ -9,7 +9,7 @@ from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.delta_les import DeltaLES
 from lesph.schemes.ql_delta_les import QLDeltaLES
-from helpers import disordered, lattice, periodic_box
+from helpers import BE, disordered, lattice, periodic_box
 
 
 def defaults(cls, **over):
@@ -27,7 +27,7 @@ def random_state(dim, n, seed, box=None):
     m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
     setup = Setup(dim=dim, box=box or periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0,
                   c0=10.0, nu=0.01, U=1.0)
-    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx)
+    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
     nl.build(x)
     return setup, nl, x, u, rho, m
 
@@ -41,7 +41,7 @@ MOMENTUM_TERMS = [("pressure",), ("viscous",), ("turbulent",), ("shifting_moment
                          [(DeltaLES, t) for t in MOMENTUM_TERMS if t != ("shifting_momentum",)])
 def test_momentum_conserved_per_term(cls, terms, dim, n, seed):
     setup, nl, x, u, rho, m = random_state(dim, n, seed)
-    r = cls(defaults(cls), setup).rhs(x, u, rho, m, nl, terms)
+    r = cls(defaults(cls), setup, BE).rhs(x, u, rho, m, nl, terms)
     f = m * r.dudt
     scale = np.sqrt((f * f).sum(axis=0)).sum()
     assert scale > 0
@@ -55,7 +55,7 @@ def test_volume_weighted_density_conserved(cls, term, dim, n, seed):
     setup, nl, x, u, rho, m = random_state(dim, n, seed)
     rho = 1.0 + 0.01 * np.sin(2 * np.pi * 3 * x[0]) * np.cos(2 * np.pi * 2 * x[1])
     rho += 0.002 * np.random.default_rng(seed).uniform(-1, 1, rho.size)
-    r = cls(defaults(cls), setup).rhs(x, u, rho, m, nl, (term,))
+    r = cls(defaults(cls), setup, BE).rhs(x, u, rho, m, nl, (term,))
     s = (m / rho) * r.drhodt
     assert np.abs(s).sum() > 0
     assert abs(s.sum()) <= 1e-13 * np.abs(s).sum()
@@ -65,14 +65,14 @@ def test_divergence_correction_momentum_error_is_reported_not_zero():
     """T_i = -(rho0/rho_i) u_i <div du> is not a pair-antisymmetric term; its momentum error is
     measured here (printed with -s) and must be non-zero, i.e. the switch really adds it."""
     setup, nl, x, u, rho, m = random_state(2, 24, 0)
-    sch = QLDeltaLES(defaults(QLDeltaLES, divergence_correction=True), setup)
+    sch = QLDeltaLES(defaults(QLDeltaLES, divergence_correction=True), setup, BE)
     r = sch.rhs(x, u, rho, m, nl, ("divergence_correction",))
     f = m * r.dudt
     rel = np.abs(f.sum(axis=1)).max() / np.sqrt((f * f).sum(axis=0)).sum()
     print(f"divergence_correction: |sum m a| / sum m|a| = {rel:.3e}")
     assert rel > 1e-6
     assert "divergence_correction" in sch.default_terms()
-    assert "divergence_correction" not in QLDeltaLES(defaults(QLDeltaLES), setup).default_terms()
+    assert "divergence_correction" not in QLDeltaLES(defaults(QLDeltaLES), setup, BE).default_terms()
 
 
 @pytest.fixture(scope="module")
@@ -96,22 +96,22 @@ def test_closures_on_linear_shear(cls, positions, packed30):
     nl.build(x)
     gamma = -2.5
     u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
-    sch = cls(defaults(cls), setup)
+    sch = cls(defaults(cls), setup, BE)
     sch.rhs(x, u, rho, m, nl)
     ell = 4 * setup.dx
-    assert np.abs(sch.last.D_norm - abs(gamma)).max() < 1e-11
-    assert np.allclose(sch.last.nu_t, (0.12 * ell) ** 2 * abs(gamma), rtol=1e-11)
-    assert np.allclose(sch.last.nu_delta, (1.5 * ell) ** 2 * abs(gamma), rtol=1e-11)
+    assert np.abs(sch.last["D_norm"] - abs(gamma)).max() < 1e-11
+    assert np.allclose(sch.last["nu_t"], (0.12 * ell) ** 2 * abs(gamma), rtol=1e-11)
+    assert np.allclose(sch.last["nu_delta"], (1.5 * ell) ** 2 * abs(gamma), rtol=1e-11)
 
 
 def test_renormalised_psi_vanishes_for_linear_density():
     setup, nl, x, u, rho, m = random_state(2, 30, 4)
     rho = 1.0 + 0.01 * (x[0] - 0.3 * x[1])
-    sch = QLDeltaLES(defaults(QLDeltaLES), setup)
+    sch = QLDeltaLES(defaults(QLDeltaLES), setup, BE)
     r = sch.rhs(x, u, rho, m, nl, ("diffusion",))
     R = 4 * setup.dx
     inner = np.all((x > 2 * R) & (x < 1 - 2 * R), axis=0)
-    ref = np.abs(DeltaLES(defaults(DeltaLES), setup).rhs(x, u, rho, m, nl,
+    ref = np.abs(DeltaLES(defaults(DeltaLES), setup, BE).rhs(x, u, rho, m, nl,
                                                          ("diffusion",)).drhodt[inner]).max()
     assert ref > 0                                  # the uncorrected psi does not vanish
     assert np.abs(r.drhodt[inner]).max() < 1e-10 * ref
@@ -124,15 +124,15 @@ def lattice_setup(n=24):
 
 
 def shift(x, setup, u=None):
-    nl = NeighbourList(setup.box, 4 * setup.dx, 0.0)
+    nl = NeighbourList(setup.box, 4 * setup.dx, 0.0, BE)
     nl.build(x)
     n = x.shape[1]
     rho = np.ones(n)
     m = rho * setup.dx ** 2
     u = np.zeros((2, n)) if u is None else u
-    sch = QLDeltaLES(defaults(QLDeltaLES), setup)
+    sch = QLDeltaLES(defaults(QLDeltaLES), setup, BE)
     r = sch.rhs(x, u, rho, m, nl)
-    return sch.last.du, r
+    return sch.last["du"], r
 
 
 def test_shifting_zero_on_lattice():
@@ -169,5 +169,5 @@ def test_shifting_clamp_holds_and_binds_on_random_positions():
 
 def test_shifting_prefactor_uses_W_of_dx():
     h = 0.5
-    a = kernels.alpha_d(2, h)
+    a = kernels.kernel_norm(2, h)
     assert kernels.wendland_c2_W(h / 2, h, a) == pytest.approx(0.6328125 * a)

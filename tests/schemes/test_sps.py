@@ -9,7 +9,7 @@ from lesph.domain import Box
 from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.sps import SPS
-from helpers import lattice
+from helpers import BE, lattice
 from schemes.test_les import random_state
 
 PARAMS = {k: v.default for k, v in SPS.PARAMS.items()}
@@ -19,7 +19,7 @@ PARAMS = {k: v.default for k, v in SPS.PARAMS.items()}
 @pytest.mark.parametrize("terms", [("pressure",), ("viscous",), ("sps",), None])
 def test_momentum_conserved_per_term(terms, dim, n, seed):
     setup, nl, x, u, rho, m = random_state(dim, n, seed)
-    r = SPS(PARAMS, setup).rhs(x, u, rho, m, nl, terms)
+    r = SPS(PARAMS, setup, BE).rhs(x, u, rho, m, nl, terms)
     f = m * r.dudt
     scale = np.sqrt((f * f).sum(axis=0)).sum()
     assert scale > 0
@@ -32,18 +32,18 @@ def shear_response(x, dx, gamma=3.0):
     (gamma, nu_t, tau_xy/rho, tau_xx/rho)."""
     box = Box((0.0, 0.0), (1.0, 1.0), (True, False))
     setup = Setup(dim=2, box=box, dx=dx, h=2 * dx, rho0=1.0, c0=10.0, nu=0.01, U=1.0)
-    nl = NeighbourList(box, 4 * dx, 0.0)
+    nl = NeighbourList(box, 4 * dx, 0.0, BE)
     nl.build(x)
     u = np.vstack([gamma * x[1], np.zeros_like(x[1])])
     rho = np.full(x.shape[1], 1.02)
-    sch = SPS(PARAMS, setup)
+    sch = SPS(PARAMS, setup, BE)
     sch.rhs(x, u, rho, rho * dx * dx, nl)
     inner = (x[1] > 4 * dx) & (x[1] < 1 - 4 * dx)
     Delta = dx / math.sqrt(2)
     nu_t = (0.12 * Delta) ** 2 * gamma
-    A = sch.last.A[:, inner] * rho[inner]               # stored tau/rho^2 -> tau/rho
+    A = sch.last["A"][:, inner] * rho[inner]               # stored tau/rho^2 -> tau/rho
     iso = -(2.0 / 3.0) * 0.0066 * Delta ** 2 * gamma ** 2
-    return (sch.last.S_norm[inner], sch.last.nu_t[inner], A), (gamma, nu_t, nu_t * gamma, iso)
+    return (sch.last["S_norm"][inner], sch.last["nu_t"][inner], A), (gamma, nu_t, nu_t * gamma, iso)
 
 
 def test_stress_on_linear_shear():
@@ -79,7 +79,7 @@ def test_shepard_filter():
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
     sim = Simulation(resolve({"scheme": "sps", "sps": {"shepard_every": 1},
-                              "taylor_green": {"L_dx": 24}}))
+                              "taylor_green": {"L_dx": 24, "start": "lattice"}}))
     sim.initialise()
     st = sim.state
     st.rho[:] = 1.0

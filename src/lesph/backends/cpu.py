@@ -1,9 +1,7 @@
-"""CPU backend: runs a per-particle body over all particles with Numba ``prange``.
+"""CPU backend: bodies run in a Numba ``prange`` loop over particles, arrays are NumPy arrays.
 
-A body is an njit function ``body(i, P, O)`` that reads the namedtuple of inputs ``P``, gathers
-over particle i's neighbours and writes particle i's outputs in ``O`` once.  No atomics, one
-writer per output slot, a fixed neighbour order: the result is bitwise the same for any number
-of threads.
+A body ``body(i, P, O)`` (:mod:`lesph.gather`) writes particle i's outputs once, with no
+atomics and a fixed neighbour order: the result is bitwise the same for any number of threads.
 
 Caching.  Bodies are made by factories (one per dimension and term mask), so the launcher that
 calls a body is a closure.  Numba's own cache keys a closure by pickling its cell contents,
@@ -21,7 +19,11 @@ from functools import lru_cache
 from pathlib import Path
 
 import numba as nb
+import numpy as np
 from numba.core.caching import FunctionCache
+
+from ..neighbours import cell_coordinate, cell_index
+from .base import Backend
 
 
 def _source_hash() -> str:
@@ -82,50 +84,117 @@ class _KeyedCache(FunctionCache):
             pass
 
 
-def body(spec: str = ""):
-    """Decorator for per-particle bodies; ``spec`` names the factory specialisation (e.g. DIM).
-
-    Bodies are not inlined: Numba 0.6x loses the writes of an ``inline="always"`` body called
-    from a ``prange`` loop with tuple arguments.
-    """
-    def deco(f):
-        d = nb.njit(fastmath=FASTMATH)(f)
-        d.lesph_key = f"{f.__module__}.{f.__qualname__}|{spec}"
-        # stage name for timings: module and factory, e.g. "les_passes.pass1_body"
-        d.lesph_stage = f"{f.__module__.rsplit('.', 1)[-1]}.{f.__qualname__.split('.')[0]}"
-        return d
-    return deco
-
-
 @lru_cache(maxsize=None)
 def launcher(body):
     """Parallel loop ``for i in prange(n): body(i, P, O)``, compiled once per body and cached
-    on disk."""
+    on disk.
+
+    The body is compiled as an ordinary njit function, not inlined at IR level: Numba 0.6x
+    loses the writes of an ``inline="always"`` body called from a ``prange`` loop with tuple
+    arguments (LLVM inlines it anyway)."""
+    f = nb.njit(fastmath=FASTMATH if body.fastmath else False)(body.py_func)
 
     def run(n, P, O):
         for i in nb.prange(n):
-            body(i, P, O)
+            f(i, P, O)
 
     d = nb.njit(parallel=True)(run)
-    d._cache = _KeyedCache(run, body.lesph_key)
+    d._cache = _KeyedCache(run, body.key)
     return d
 
 
-# wall seconds spent in each stage (body factory), accumulated by launch: the per-stage
-# breakdown of ``lesph bench`` (a clock read per launch, a few per right-hand side)
-STAGE_SECONDS: dict[str, float] = {}
+@nb.njit(cache=True)
+def counting_sort_cells(x, lo, inv_cs, nc):
+    """Stable counting sort of particles by cell (O(n), serial). Returns (order, cell_start,
+    coords)."""
+    dim, n = x.shape
+    coords = np.empty((dim, n), dtype=np.int64)
+    for i in range(n):
+        for a in range(dim):
+            coords[a, i] = cell_coordinate(x[a, i], lo[a], inv_cs[a], nc[a])
+    ncell = 1
+    for a in range(dim):
+        ncell *= nc[a]
+    cell = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cell[i] = cell_index(coords[0, i], coords[1, i], coords[dim - 1, i] if dim == 3 else 0,
+                             nc[0], nc[1])
+    cell_start = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(n):
+        cell_start[cell[i] + 1] += 1
+    for c in range(ncell):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        c = cell[i]
+        order[fill[c]] = i
+        fill[c] += 1
+    return order, cell_start, coords
 
 
-def launch(body, n, P, O):
-    t0 = time.perf_counter()
-    launcher(body)(n, P, O)
-    STAGE_SECONDS[body.lesph_stage] = (STAGE_SECONDS.get(body.lesph_stage, 0.0)
-                                       + time.perf_counter() - t0)
+class CpuBackend(Backend):
+    """NumPy arrays on the host; bodies in ``prange`` loops on ``threads`` Numba threads.
 
+    The thread count is Numba's process-wide setting: two CPU backends in one process share it
+    (``threads=None`` leaves it as it is).
+    """
 
-def set_threads(n: int) -> int:
-    """Use ``n`` threads (0: all available); returns the number in use."""
-    if n <= 0:
-        n = nb.config.NUMBA_NUM_THREADS
-    nb.set_num_threads(min(n, nb.config.NUMBA_NUM_THREADS))
-    return nb.get_num_threads()
+    name = "cpu"
+
+    def __init__(self, threads: int | None = 0):
+        super().__init__()
+        self.threads = nb.get_num_threads() if threads is None else self.set_threads(threads)
+
+    def set_threads(self, n: int) -> int:
+        if n <= 0:
+            n = nb.config.NUMBA_NUM_THREADS
+        nb.set_num_threads(min(n, nb.config.NUMBA_NUM_THREADS))
+        self.threads = nb.get_num_threads()
+        return self.threads
+
+    # arrays
+    def empty(self, shape, dtype=np.float64):
+        return np.empty(shape, dtype=dtype)
+
+    def zeros(self, shape, dtype=np.float64):
+        return np.zeros(shape, dtype=dtype)
+
+    def copy(self, a):
+        return np.array(a, copy=True)
+
+    def copyto(self, dst, src) -> None:
+        np.copyto(dst, src)
+
+    def permute(self, a, order):
+        return np.ascontiguousarray(a[..., order])
+
+    def to_device(self, a):
+        return np.ascontiguousarray(a)
+
+    def to_host(self, a):
+        return np.asarray(a)
+
+    # kernels; the launch is synchronous, so the wall clock times it
+    def launch(self, body, n, P, O) -> None:
+        t0 = time.perf_counter()
+        launcher(body)(n, P, O)
+        self.stage_seconds[body.stage] = (self.stage_seconds.get(body.stage, 0.0)
+                                          + time.perf_counter() - t0)
+
+    # reductions: NumPy's pairwise summation, whose order depends on the shape only
+    def sum(self, a, axis=None):
+        return np.sum(a, axis=axis)
+
+    def max(self, a) -> float:
+        return float(np.max(a)) if np.size(a) else -np.inf
+
+    def min(self, a) -> float:
+        return float(np.min(a)) if np.size(a) else np.inf
+
+    def max_norm(self, v) -> float:
+        return float(np.sqrt((v * v).sum(axis=0)).max()) if v.shape[-1] else 0.0
+
+    # cells
+    def sort_cells(self, x, lo, inv_cs, nc):
+        return counting_sort_cells(x, lo, inv_cs, nc)

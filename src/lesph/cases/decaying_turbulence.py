@@ -1,5 +1,5 @@
 """2D freely decaying turbulence from the 8 x 8 Taylor-Green array on packed particles
-[Headway §3; spec §8].
+[docs/physics.md §10.2; Headway §3].
 
 u = U sin(k0 x) cos(k0 y), v = -U cos(k0 x) sin(k0 y), p = (rho0 U^2/4)[cos 2k0x + cos 2k0y],
 rho = rho0 + p/c0^2, k0 = 8 pi / L, sampled at positions packed from a random start
@@ -11,8 +11,6 @@ and 4 min (delta_les, sps) with 2 threads on an idle 2-core machine (benchmarks/
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 from ..config import Param
 from ..particles import Particles
@@ -41,7 +39,7 @@ CELLS = 8
 
 
 def _tg(params: dict) -> dict:
-    return {**params, "cells": CELLS, "perturb": 0.0}
+    return {**params, "cells": CELLS, "start": "packed", "perturb": 0.0}
 
 
 def check(params: dict, run: dict) -> None:
@@ -53,9 +51,4 @@ def setup(params: dict) -> Setup:
 
 
 def particles(params: dict, setup: Setup) -> Particles:
-    from ..packing import packed_positions
-    x, _ = packed_positions(params["L_dx"], dim=2, L=params["L"], seed=params["seed"])
-    u, p = taylor_green.exact(_tg(params), setup, x, 0.0)
-    rho = setup.rho0 + p / setup.c0 ** 2
-    m = rho * params["L"] ** 2 / x.shape[1]
-    return Particles(x, u, rho, m, np.arange(x.shape[1]))
+    return taylor_green.particles(_tg(params), setup)

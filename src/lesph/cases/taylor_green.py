@@ -1,4 +1,4 @@
-"""Taylor-Green vortex array in a bi-periodic square   [spec §8; validation.md §1(b)].
+"""Taylor-Green vortex array in a bi-periodic square   [docs/physics.md §10.1].
 
 n x n vortex cells of side L/n (n = 2: the classic single-period vortex; n = 8: the seed's
 8 x 8 array), k = pi n / L, F(t) = exp(-2 nu k^2 t)::
@@ -6,9 +6,12 @@ n x n vortex cells of side L/n (n = 2: the classic single-period vortex; n = 8: 
     u = U sin(kx) cos(ky) F,   v = -U cos(kx) sin(ky) F,
     p = (rho0 U^2 / 4) [cos(2kx) + cos(2ky)] F^2,   rho = rho0 + p / c0^2,
 
-an exact solution of the incompressible Navier-Stokes equations for any Re = U L / nu.
-Particles start on a Cartesian lattice (optionally perturbed), c0 = U / Ma, m_i = rho_i(0) dx^2.
-Expected run time of the default (n = 2, Re = 100, L/dx = 100, tU/L = 2): about a minute on 2 cores.
+an exact solution of the incompressible Navier-Stokes equations for any Re = U L / nu, so
+max|u| = U F(t) is the reference every run is measured against (:func:`verdict`).
+Particles start on a Cartesian lattice (optionally perturbed) or on packed positions
+(:mod:`lesph.packing`, cached per (L/dx, seed)); c0 = U / Ma, m_i = rho_i(0) L^2 / N.
+Expected run time of the default (n = 2, Re = 100, L/dx = 100, tU/L = 2, ql_delta_les): about
+half a minute on 2 cores, plus the packing of a new L/dx (cached on disk afterwards).
 """
 
 from __future__ import annotations
@@ -20,14 +23,12 @@ import numpy as np
 
 from ..config import ConfigError, Param
 from ..domain import Box
-from ..kernels import SUPPORT_Q
+from ..kernels import kernel_radius, smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
 
 NAME = "taylor_green"
-DOC = "Taylor-Green vortex array, bi-periodic square, lattice start"
-
-H_DX = 2.0  # h = 2 dx, kernel radius R = 4 dx  [spec §1]
+DOC = "Taylor-Green vortex array, bi-periodic square, packed or lattice start"
 
 PARAMS = {
     "cells": Param(int, 2, "vortex cells per side n (even: 2 = classic vortex, 8 = seed array)",
@@ -39,9 +40,13 @@ PARAMS = {
     "rho0": Param(float, 1.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
     "Ma": Param(float, 0.1, "Mach number U / c0 (c0 = U / Ma)", lo=0.0, lo_open=True),
     "allow_high_mach": Param(bool, False, "allow Ma > 0.1 (density variations > ~1 %)"),
-    "perturb": Param(float, 0.0, "random lattice perturbation amplitude, in units of dx", lo=0.0,
-                     hi=0.5),
-    "seed": Param(int, 1, "random seed of the perturbation", lo=0),
+    # packed: measured in validation/taylor_green/start.md (the lattice start loses up to 4.6 %
+    # of max|u| while its particles reorganise; the packed start does not have that transient)
+    "start": Param(str, "packed", "initial positions: packed (Colagrossi et al. 2012) or lattice",
+                   choices=("packed", "lattice")),
+    "perturb": Param(float, 0.0, "random lattice perturbation amplitude, in units of dx "
+                     "(lattice start)", lo=0.0, hi=0.5),
+    "seed": Param(int, 1, "random seed of the packing or of the lattice perturbation", lo=0),
 }
 
 DEFAULTS = {
@@ -58,26 +63,31 @@ def check(params: dict, run: dict, name: str = NAME) -> None:
     if params["cells"] % 2:
         raise ConfigError(f"{name}.cells: must be even for a periodic field, got {params['cells']}")
     skin = run["numerics"]["neighbour_skin"]
-    # the periodic box must hold three neighbour cells of side R + skin
-    min_res = int(math.floor(3 * (SUPPORT_Q * H_DX + skin))) + 1
+    # the periodic box must hold three neighbour cells of side R + skin (in units of dx)
+    R_dx = kernel_radius(smoothing_length(1.0))
+    min_res = int(math.floor(3 * (R_dx + skin))) + 1
     if params["L_dx"] < min_res:
         raise ConfigError(f"{name}.L_dx: must be >= {min_res} with numerics.neighbour_skin = "
                           f"{skin:g} (the periodic box must hold three cells of R + skin = "
-                          f"{SUPPORT_Q * H_DX + skin:g} dx), got {params['L_dx']}")
+                          f"{R_dx + skin:g} dx), got {params['L_dx']}")
     if params["Ma"] > MACH_LIMIT:
         msg = (f"{name}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density variations "
                f"(~Ma^2) exceed about 1 %")
         if not params["allow_high_mach"]:
             raise ConfigError(msg + f"; set {name}.allow_high_mach = true to run anyway")
         warnings.warn(msg, stacklevel=2)
+    if params["start"] == "packed" and params["perturb"] > 0:
+        raise ConfigError(f"{name}.perturb applies to the lattice start only; set "
+                          f"{name}.start = \"lattice\" or leave perturb at 0")
 
 
 def setup(params: dict) -> Setup:
     """Constants of the run (params already validated by :func:`check`)."""
     L, U = params["L"], params["U"]
     dx = L / params["L_dx"]
-    return Setup(dim=2, box=Box((0.0, 0.0), (L, L), (True, True)), dx=dx, h=H_DX * dx,
-                 rho0=params["rho0"], c0=U / params["Ma"], nu=U * L / params["Re"], U=U)
+    return Setup(dim=2, box=Box((0.0, 0.0), (L, L), (True, True)), dx=dx,
+                 h=smoothing_length(dx), rho0=params["rho0"], c0=U / params["Ma"],
+                 nu=U * L / params["Re"], U=U)
 
 
 def wavenumber(params: dict) -> float:
@@ -96,30 +106,49 @@ def exact(params: dict, setup: Setup, x: np.ndarray, t: float):
     return u, p
 
 
-def exact_umax(params: dict, setup: Setup, t: float) -> float:
-    """max |u| = U exp(-2 nu k^2 t)."""
+def exact_umax(params: dict, setup: Setup, t):
+    """max |u| = U exp(-2 nu k^2 t) (t a number or an array)."""
     k = wavenumber(params)
-    return params["U"] * math.exp(-2.0 * setup.nu * k * k * t)
+    return params["U"] * np.exp(-2.0 * setup.nu * k * k * np.asarray(t, dtype=float))
 
 
-def exact_kinetic_energy(params: dict, setup: Setup, t: float) -> float:
-    """E_K = 1/2 rho0 <|u|^2> L^2 = rho0 U^2 L^2 / 4 F^2 (incompressible)."""
-    k = wavenumber(params)
-    L = params["L"]
-    return 0.25 * setup.rho0 * params["U"] ** 2 * L * L * math.exp(-4.0 * setup.nu * k * k * t)
+def lattice(L_dx: int, dx: float, dim: int = 2) -> np.ndarray:
+    """Cell-centred Cartesian lattice (dim, L_dx^dim) of spacing dx in [0, L_dx dx)^dim."""
+    g = (np.arange(L_dx) + 0.5) * dx
+    grids = np.meshgrid(*([g] * dim), indexing="ij")
+    return np.vstack([a.ravel() for a in grids])
 
 
 def particles(params: dict, setup: Setup) -> Particles:
-    n = params["L_dx"]
-    dx = setup.dx
-    g = (np.arange(n) + 0.5) * dx
-    X, Y = np.meshgrid(g, g, indexing="ij")
-    x = np.vstack([X.ravel(), Y.ravel()])
-    if params["perturb"] > 0:
-        rng = np.random.default_rng(params["seed"])
-        x += params["perturb"] * dx * rng.uniform(-1.0, 1.0, size=x.shape)
-        setup.box.wrap(x)
+    n, L = params["L_dx"], params["L"]
+    if params["start"] == "packed":
+        from ..packing import packed_positions
+        x, _ = packed_positions(n, dim=2, L=L, seed=params["seed"])
+    else:
+        x = lattice(n, setup.dx)
+        if params["perturb"] > 0:
+            rng = np.random.default_rng(params["seed"])
+            x += params["perturb"] * setup.dx * rng.uniform(-1.0, 1.0, size=x.shape)
+            setup.box.wrap(x)
     u, p = exact(params, setup, x, 0.0)
     rho = setup.rho0 + p / setup.c0 ** 2
-    m = rho * dx * dx
-    return Particles(x, u, rho, m, np.arange(x.shape[1]))
+    # m_i = rho_i(0) V with the mean volume V = L^2 / N (= dx^2 on the lattice)
+    m = rho * L ** 2 / x.shape[1] if params["start"] == "packed" else rho * setup.dx * setup.dx
+    return Particles(np.ascontiguousarray(x), u, rho, m, np.arange(x.shape[1]))
+
+
+def umax_errors(params: dict, setup: Setup, t, u_max) -> np.ndarray:
+    """max|u|(t) / (U exp(-2 nu k^2 t)) - 1 of a time series."""
+    return np.asarray(u_max, dtype=float) / exact_umax(params, setup, t) - 1.0
+
+
+def verdict(params: dict, setup: Setup, series: dict) -> str:
+    """One line: the measured max|u| error against the exact decay, at the end and at its
+    largest magnitude over the run."""
+    t, err = np.asarray(series["t"], float), umax_errors(params, setup, series["t"],
+                                                         series["u_max"])
+    k = int(np.argmax(np.abs(err)))
+    T = params["L"] / params["U"]
+    return (f"max|u| against the exact Taylor-Green decay U exp(-2 nu k^2 t): "
+            f"{err[-1]:+.2%} at tU/L = {t[-1] / T:.3g}; largest {err[k]:+.2%} at "
+            f"tU/L = {t[k] / T:.3g}")

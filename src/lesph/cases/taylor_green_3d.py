@@ -18,12 +18,11 @@ This is the 3D case of the benchmarks (``lesph bench --dim 3``).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..config import Param
 from ..domain import Box
+from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
 from . import taylor_green
@@ -31,8 +30,7 @@ from . import taylor_green
 NAME = "taylor_green_3d"
 DOC = "3D Taylor-Green vortex, triply periodic cube, lattice start"
 
-H_DX = taylor_green.H_DX
-PARAMS = taylor_green.PARAMS | {
+PARAMS = {k: p for k, p in taylor_green.PARAMS.items() if k != "start"} | {
     "L_dx": Param(int, 32, "resolution L / dx (particles per side; N = L_dx^3)", lo=1, hi=1000),
 }
 
@@ -43,14 +41,14 @@ DEFAULTS = {
 
 
 def check(params: dict, run: dict, name: str = NAME) -> None:
-    taylor_green.check(params, run, name)
+    taylor_green.check({**params, "start": "lattice"}, run, name)
 
 
 def setup(params: dict) -> Setup:
     L, U = params["L"], params["U"]
     dx = L / params["L_dx"]
     return Setup(dim=3, box=Box((0.0, 0.0, 0.0), (L, L, L), (True, True, True)), dx=dx,
-                 h=H_DX * dx, rho0=params["rho0"], c0=U / params["Ma"],
+                 h=smoothing_length(dx), rho0=params["rho0"], c0=U / params["Ma"],
                  nu=U * L / params["Re"], U=U)
 
 
@@ -82,11 +80,8 @@ def initial_decay_rate(params: dict, setup: Setup) -> float:
 
 
 def particles(params: dict, setup: Setup) -> Particles:
-    n = params["L_dx"]
     dx = setup.dx
-    g = (np.arange(n) + 0.5) * dx
-    X, Y, Z = np.meshgrid(g, g, g, indexing="ij")
-    x = np.vstack([X.ravel(), Y.ravel(), Z.ravel()])
+    x = taylor_green.lattice(params["L_dx"], dx, dim=3)
     if params["perturb"] > 0:
         rng = np.random.default_rng(params["seed"])
         x += params["perturb"] * dx * rng.uniform(-1.0, 1.0, size=x.shape)

@@ -3,6 +3,12 @@
 from ._jit import physics
 
 
+def monaghan_gingold_K(dim: int) -> float:
+    """K = 2(d + 2) of the viscous term (8 in 2D, 10 in 3D)   [docs/physics.md §2.1; Headway
+    eq. 18]: with it K sum_j pi_ij grad_i W_ij V_j approximates Laplacian u + 2 grad div u."""
+    return 2.0 * (dim + 2)
+
+
 @physics
 def pressure_acceleration_ij(p_i, p_j, rho_i, V_j):
     """-(p_j + p_i)/rho_i V_j: symmetric SPH pressure gradient, -grad p / rho   [Headway eq. 18].

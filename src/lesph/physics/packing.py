@@ -1,12 +1,21 @@
-"""Particle packing by fictitious damped dynamics   [Colagrossi et al. 2012; spec §7]."""
+"""Particle packing by fictitious damped dynamics   [docs/physics.md §8; Colagrossi et al. 2012]."""
 
 from ._jit import physics
 
 
+def packing_damping(zeta, dt):
+    """1 / (1 + zeta dt): the factor of the implicitly damped kick of :func:`packing_kick_i`."""
+    return 1.0 / (1.0 + zeta * dt)
+
+
 @physics
-def packing_force_ij(V0):
-    """Weight of grad_i W_ij in grad Gamma_i = sum_j grad_i W_ij V0, the gradient of the kernel
-    sum Gamma_i = sum_j W_ij V0   [spec §7.1].  The packing acceleration is -beta grad Gamma_i
-    - zeta u_i with beta = 2 p0/rho0: the SPH pressure gradient of a uniform pressure p0, which
-    pushes particles away from crowded neighbours until Gamma is uniform."""
-    return V0
+def packing_kick_i(u_a, grad_gamma_a, dt, beta, damping):
+    """One component of the damped kick of du_i/dt = -beta grad Gamma_i - zeta u_i
+    [docs/physics.md §8], with the damping taken implicitly:
+
+        u_i <- (u_i - dt beta grad Gamma_i) / (1 + zeta dt),   damping = 1 / (1 + zeta dt).
+
+    beta = 2 p0/rho0 makes -beta grad Gamma_i the SPH pressure gradient of a uniform pressure p0
+    (which pushes particles away from crowded neighbours until Gamma is uniform); zeta ~ c_p/h
+    damps the grid-scale mode close to critically.  Units: m/s."""
+    return (u_a - dt * beta * grad_gamma_a) * damping

@@ -1,4 +1,4 @@
-"""Schemes by name: composition of physics terms into passes (see each module)."""
+"""Schemes by name.  Each module declares its right-hand side as a stage list (``STAGES``)."""
 
 from .delta_les import DeltaLES
 from .delta_sph import DeltaSPH
@@ -6,4 +6,6 @@ from .ql_delta_les import QLDeltaLES
 from .sps import SPS
 
 SCHEMES = {s.name: s for s in (DeltaSPH, QLDeltaLES, DeltaLES, SPS)}
-DEFAULT_SCHEME = DeltaSPH.name
+DEFAULT_SCHEME = QLDeltaLES.name
+# the order in which reports show schemes: the seed's comparison, baseline models first
+REPORT_ORDER = ("sps", "delta_les", "ql_delta_les", "delta_sph")

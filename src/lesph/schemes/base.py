@@ -1,16 +1,19 @@
-"""What every scheme provides; the schemes themselves only compose terms into passes."""
+"""What every scheme provides; the schemes themselves only declare their stage lists."""
 
 from __future__ import annotations
 
-from collections import namedtuple
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
-from ..backends import cpu
 from ..domain import Box
-from ..physics.eos import pressure_linear_i
+from ..gather import body, inputs
+from ..halo import Halo
+from ..operators import geometry
+from ..physics.eos import particle_volume_i, pressure_linear_i
 from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
+from .stages import SCALAR, Pass, allocate, check_stages, outputs, run_stages
 
 
 @dataclass(frozen=True)
@@ -31,7 +34,7 @@ class Setup:
 class Rates:
     """Time derivatives of the integrated state: dx/dt (DIM, n), du/dt (DIM, n), drho/dt (n,);
     with the energy budget on, also ``power``: P_X of every term X of the scheme's BUDGET_TERMS
-    (W, summed over particles) [spec §9.1]."""
+    (W, summed over particles) [docs/physics.md §7]."""
 
     dxdt: np.ndarray
     dudt: np.ndarray
@@ -39,52 +42,72 @@ class Rates:
     power: np.ndarray | None = None
 
 
-EOSIn = namedtuple("EOSIn", "rho m rho0 c0")
-EOSOut = namedtuple("EOSOut", "p V")
+EOSIn = inputs("EOSIn", "rho m rho0 c0", __name__, geometry=False)
+EOSOut = outputs("EOSOut", __name__, p=SCALAR, V=SCALAR)
 
 
-@cpu.body()
-def eos_body(i, P, O):
-    """p_i from the linear EOS and V_i = m_i / rho_i."""
-    O.p[i] = pressure_linear_i(P.rho[i], P.rho0, P.c0)
-    O.V[i] = P.m[i] / P.rho[i]
+@lru_cache(maxsize=None)
+def eos_body():
+    @body(stage="base.eos")
+    def eos(i, P, O):
+        O.p[i] = pressure_linear_i(P.rho[i], P.rho0, P.c0)
+        O.V[i] = particle_volume_i(P.m[i], P.rho[i])
+    return eos
+
+
+EOS = Pass("eos", lambda scheme, terms: eos_body(), EOSIn, EOSOut,
+           source="p_i = c0^2 (rho_i - rho0), V_i = m_i / rho_i  [docs/physics.md §6.1]")
 
 
 class Scheme:
-    """Base class: subclasses set ``name``, ``PARAMS``, ``TERMS``, ``BUDGET_TERMS`` and
-    implement ``rhs``.
+    """Base class: subclasses set ``name``, ``label``, ``PARAMS``, ``TERMS``, ``BUDGET_TERMS``,
+    ``STAGES`` (the passes of one right-hand side, in order), ``RATES`` (the fields that are
+    dx/dt, du/dt and drho/dt) and ``SNAPSHOT`` (fields written to snapshots, by output name),
+    and extend :meth:`constants` with the scalars their bodies take.
 
-    Shared here: the equation of state, the check of a term selection, the time-step rule of
-    spec §2.6 (acoustic, viscous with nu + max eddy viscosity, force, plus scheme limits) and
-    the p, V snapshot fields.
+    Shared here: the driver of the stage list (:meth:`rhs`), the check of a term selection, the
+    time-step rule (acoustic, viscous with nu + max eddy viscosity, force, plus scheme limits)
+    and the snapshot fields.
 
     Energy budget: with ``budget = True`` the right-hand side also returns the power of each
-    term in BUDGET_TERMS (the terms of TERMS, possibly split further), computed in the same
-    pair loop by the same term functions (:func:`lesph.physics.energy.term_power_i`).
+    term in BUDGET_TERMS, computed in the same pair loop by the same term functions
+    (:func:`lesph.physics.energy.term_power_i`) and summed over particles by the backend.
     """
 
     name = ""
+    label = ""
     PARAMS: dict = {}
     TERMS: tuple[str, ...] = ()
     BUDGET_TERMS: tuple[str, ...] = ()
+    STAGES: tuple[Pass, ...] = ()
+    RATES = ("u", "acc", "drho")
+    SNAPSHOT: dict[str, str] = {}
+    EXTRA_STAGES: dict[str, tuple[Pass, ...]] = {}   # stage lists run outside the RHS (filters)
 
-    def __init__(self, params: dict, setup: Setup):
+    def __init__(self, params: dict, setup: Setup, backend, halo: Halo | None = None):
         self.params = dict(params)
         self.setup = setup
-        self._p = self._V = None
+        self.dim = setup.dim
+        self.backend = backend
+        self.halo = halo or Halo()
         self.budget = False
+        self.consts = self.constants()
+        check_stages(self.name, self.STAGES, self.consts)
+        for stages in self.EXTRA_STAGES.values():
+            check_stages(self.name, stages, self.consts)
+        self.scalars: dict = {}        # reductions of the last right-hand side
+        self.last: dict | None = None  # every field of the last right-hand side
+        self._bodies: dict = {}
+        self._outs: dict = {}
 
-    def term_powers(self, pw) -> np.ndarray | None:
-        """P_X per budget term from the per-particle array pw (n, len(BUDGET_TERMS)), or None
-        when the budget is off.  A fixed-order sum: independent of the thread count."""
-        return pw.sum(axis=0) if self.budget else None
+    def constants(self) -> dict:
+        """Scalar inputs of the bodies, by name."""
+        s = self.setup
+        return {"rho0": s.rho0, "c0": s.c0, "nu": s.nu}
 
     def filters_now(self, step: int) -> bool:
         """Whether after_step will change the state at this step (outside the budget)."""
         return False
-
-    def rhs(self, x, u, rho, m, nlist, terms=None) -> Rates:  # pragma: no cover - abstract
-        raise NotImplementedError
 
     def default_terms(self) -> tuple[str, ...]:
         return self.TERMS
@@ -96,41 +119,57 @@ class Scheme:
             raise ValueError(f"unknown {self.name} terms {sorted(unknown)}; known: {self.TERMS}")
         return terms
 
-    def eos(self, rho, m):
-        """(p, V) for every particle (work arrays of the scheme, overwritten by the next call)."""
-        n = rho.size
-        if self._p is None or self._p.size != n:
-            self._p, self._V = np.empty(n), np.empty(n)
-        s = self.setup
-        cpu.launch(eos_body, n, EOSIn(rho, m, s.rho0, s.c0), EOSOut(self._p, self._V))
-        return self._p, self._V
+    def rhs(self, x, u, rho, m, nlist, terms=None) -> Rates:
+        """The rates of the selected terms (default: the scheme's), by walking STAGES.
+
+        The returned arrays are the scheme's work arrays, overwritten by the next call."""
+        f = self.run("rhs", self.STAGES, self.check_terms(terms), x, u, rho, m, nlist)
+        self.last = f
+        dxdt, dudt, drhodt = (f[k] for k in self.RATES)
+        return Rates(dxdt, dudt, drhodt, self.scalars.get("power") if self.budget else None)
+
+    def run(self, key: str, stages, terms, x, u, rho, m, nlist) -> dict:
+        """Every field of the stage list ``stages`` (named ``key``) on this state; the bodies
+        and work arrays are made once per (terms, budget) and per particle count."""
+        bkey = (key, terms, self.budget)
+        if bkey not in self._bodies:
+            self._bodies[bkey] = [p.body(self, terms) for p in stages]
+        n = x.shape[1]
+        okey = (key, n, self.budget)
+        if okey not in self._outs:
+            self._outs = {k: o for k, o in self._outs.items() if k[1] == n} | {okey: [
+                allocate(self.backend, p.Out, n, self.dim, len(self.BUDGET_TERMS), self.budget)
+                for p in stages]}
+        return run_stages(stages, self._bodies[bkey], self._outs[okey], self.backend, self.halo,
+                          {"x": x, "u": u, "rho": rho, "m": m},
+                          geometry(x, nlist, self.setup.h), self.consts, self.scalars)
 
     def eddy_viscosity_max(self) -> float:
         """max_i nu^T_i of the last right-hand side (0 for schemes without an LES viscosity)."""
-        return 0.0
+        return float(self.scalars.get("nu_t_max", 0.0))
 
     def extra_dt_limits(self, cfl: dict) -> dict[str, float]:
         return {}
 
     def dt_limits(self, u, rates: Rates, cfl: dict) -> dict[str, float]:
-        """dt limits of spec §2.6 from the state and the first-stage rates of the step."""
+        """dt limits [docs/physics.md §6.3] from the state and the first-stage rates of the step."""
         s = self.setup
-        umax = float(np.sqrt((u * u).sum(axis=0)).max())
-        amax = float(np.sqrt((rates.dudt ** 2).sum(axis=0)).max())
+        be = self.backend
         return {
-            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, umax),
+            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, be.max_norm(u)),
             "viscous": dt_viscous(cfl["viscous"], s.h, s.nu + self.eddy_viscosity_max()),
-            "force": dt_force(cfl["force"], s.h, amax),
+            "force": dt_force(cfl["force"], s.h, be.max_norm(rates.dudt)),
             **self.extra_dt_limits(cfl),
         }
 
     def after_step(self, sim) -> None:
         """Hook run at the end of every step (e.g. a density filter); default: nothing."""
 
-    def extra_fields(self) -> dict[str, np.ndarray]:
-        return {}
-
     def fields(self, x, u, rho, m, nlist) -> dict[str, np.ndarray]:
-        """Per-particle fields for snapshots: p, V and the scheme's own."""
-        p, V = self.eos(rho, m)
-        return {"p": p.copy(), "V": V.copy(), **self.extra_fields()}
+        """Per-particle fields for snapshots, as host arrays: p, V and the scheme's SNAPSHOT
+        fields, all from one right-hand side evaluated on this state."""
+        self.rhs(x, u, rho, m, nlist)
+        be = self.backend
+        out = {"p": be.to_host(self.last["p"]).copy(), "V": be.to_host(self.last["V"]).copy()}
+        out.update({name: be.to_host(self.last[f]).copy() for f, name in self.SNAPSHOT.items()})
+        return out

@@ -1,40 +1,91 @@
-"""Quasi-Lagrangian delta-LES-SPH   [Headway eqs. 18-24; spec §2.2].
+"""Quasi-Lagrangian delta-LES-SPH of Antuono, Di Mascio, Marrone, Meringolo & Colagrossi, "Headway in
+large-eddy-simulation within the SPH models" (the seed)   [docs/physics.md §2; Headway eqs. 18-24].
 
-Continuity  d rho_i/dt = -rho_i sum_j [(u_j + du_j) - (u_i + du_i)] . grad_i W_ij V_j
-                         + sum_j (rho_j du_j + rho_i du_i) . grad_i W_ij V_j
-                         + sum_j delta_ij psi_ij . grad_i W_ij V_j
-Momentum    du_i/dt    = -(1/rho_i) sum_j (p_j + p_i) grad_i W_ij V_j
-                         + (rho0/rho_i) K sum_j alpha_ij pi_ij grad_i W_ij V_j
-                         + (rho0/rho_i) sum_j [u_j (du_j . grad_i W_ij) + u_i (du_i . grad_i W_ij)] V_j
-                         [+ T_i = -(rho0/rho_i) u_i sum_j (du_j - du_i) . grad_i W_ij V_j, off]
-Kinematics  dx_i/dt    = u_i + du_i
+One right-hand side is four passes, in this order (STAGES below):
 
-alpha_ij = nu + harmonic mean of nu^T = (C_S ell)^2 ||D||, delta_ij = harmonic mean of
-nu^delta = (C_delta ell)^2 ||D||, psi with the renormalised density gradient (eq. 19), du the
-clamped particle-shifting velocity (eqs. 23-24), ell = R = 4 dx; all recomputed at every stage.
-Passes: see :mod:`lesph.schemes.les_passes`.
+1. ``eos``         p_i = c0^2 (rho_i - rho0), V_i = m_i / rho_i                    [eq. 18]
+2. ``closures``    one neighbour loop for B_i, the velocity and density gradients and the
+                   shifting sum; per particle L_i = B_i^-1 and <grad rho>^L_i [eq. 20],
+                   ||D_i|| from the renormalised velocity gradient, nu^T_i [eq. 16],
+                   nu^delta_i [eq. 21], the clamped shifting velocity du_i [eqs. 23-24];
+                   reductions: max nu^T, max nu^delta (time-step limits)
+3. ``kinematics``  dx_i/dt = u_i + du_i                                             [eq. 18]
+4. ``rates``       continuity (transport velocity u + du, the flux div(rho du), the diffusion
+                   delta_ij psi_ij with psi of eq. 19 and delta_ij the harmonic mean of nu^delta)
+                   and momentum (pressure, viscous + eddy viscosity alpha_ij = nu + harmonic
+                   mean of nu^T, the shifting term div(u (x) du)) [eq. 18];
+                   with the budget, the power of every term; reduction: the sum of the powers
+
+The optional -u div(du) term of the continuous eq. (9), absent from eq. (18), is the term
+``divergence_correction`` (off by default: not momentum-conservative).  Every closure is
+recomputed at every Runge-Kutta stage.
 """
 
+from __future__ import annotations
+
+from functools import lru_cache
+
 from ..config import Param
-from .les_passes import LES_PARAMS, PASS2_TERMS, DeltaLESBase
+from ..gather import body, inputs
+from ..vec import vector_ops
+from .les import LES_PARAMS, DeltaLESBase, closures_body
+from .rates import BUDGET_COLUMNS, TERMS, budget_columns, rates_body
+from .base import EOS
+from .stages import POWER, SCALAR, VECTOR, Pass, outputs
+
+ClosuresIn = inputs("ClosuresIn", "u rho V C_S C_delta ell Ma c0 U_max R_pst W_dx", __name__)
+ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_delta=SCALAR,
+                      gL=VECTOR, du=VECTOR)
+KinematicsIn = inputs("KinematicsIn", "u du", __name__, geometry=False)
+KinematicsOut = outputs("KinematicsOut", __name__, dxdt=VECTOR)
+RatesIn = inputs("RatesIn", "u du rho p V gL D_norm C_S C_delta ell rho0 nu K", __name__)
+RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
+
+
+@lru_cache(maxsize=None)
+def kinematics_body(DIM):
+    """dx_i/dt = u_i + du_i: particles move with the transport velocity   [Headway eq. 18]."""
+    v = vector_ops(DIM)
+
+    @body(f"DIM={DIM}", stage="ql_delta_les.kinematics")
+    def kinematics(i, P, O):
+        v.store(O.dxdt, i, v.axpy(1.0, v.load(P.du, i), v.load(P.u, i)))
+
+    return kinematics
 
 
 class QLDeltaLES(DeltaLESBase):
     name = "ql_delta_les"
-    SHIFTING = True
-    RENORMALISED_PSI = True
+    label = "QL-δ-LES-SPH"
     PARAMS = {
         **LES_PARAMS,
-        "R_pst": Param(float, 0.2, "R of the shifting weight 1 + R (W/W(dx))^n  [Headway eq. 24]",
-                       lo=0.0),
-        "n_pst": Param(int, 4, "n of the shifting weight  [Headway eq. 24]", lo=1, hi=16),
+        "R_pst": Param(float, 0.2, "R_pst of the shifting weight 1 + R_pst (W/W(dx))^n_pst  "
+                       "[Headway eq. 24]", lo=0.0),
+        "n_pst": Param(int, 4, "n_pst of the shifting weight  [Headway eq. 24]", lo=1, hi=16),
         "divergence_correction": Param(bool, False, "add T_i = -(rho0/rho_i) u_i <div du>, the "
                                        "-u div(du) part of eq. (9) absent from eq. (18) "
-                                       "[spec §2.4a]; not momentum-conservative"),
+                                       "[docs/physics.md §2.5]; not momentum-conservative"),
     }
-    TERMS = PASS2_TERMS
+    TERMS = TERMS
+    BUDGET_TERMS = BUDGET_COLUMNS
+    RATES = ("dxdt", "acc", "drho")
+    SNAPSHOT = {**DeltaLESBase.SNAPSHOT, "du": "delta_u"}
+    STAGES = (
+        EOS,
+        Pass("closures", lambda s, terms: closures_body(s.dim, True, True, s.params["n_pst"]),
+             ClosuresIn, ClosuresOut, reads=("x", "u", "rho", "V"),
+             reduce=(("nu_t_max", "max", "nu_t"), ("nu_delta_max", "max", "nu_delta")),
+             source="Headway eqs. 16, 20, 21, 23, 24; docs/physics.md §2.2-2.4"),
+        Pass("kinematics", lambda s, terms: kinematics_body(s.dim), KinematicsIn,
+             KinematicsOut, source="Headway eq. 18 (dx/dt = u + du)"),
+        Pass("rates", lambda s, terms: rates_body(s.dim, terms, True, True, False, s.budget,
+                                                  budget_columns(s.BUDGET_TERMS)),
+             RatesIn, RatesOut, reads=("x", "u", "du", "rho", "p", "V", "gL", "D_norm"),
+             reduce=(("power", "sum", "pw"),),
+             source="Headway eqs. 18, 19, 21; docs/physics.md §2.1-2.2, §7"),
+    )
 
     def default_terms(self):
         if self.params["divergence_correction"]:
-            return PASS2_TERMS
-        return tuple(t for t in PASS2_TERMS if t != "divergence_correction")
+            return TERMS
+        return tuple(t for t in TERMS if t != "divergence_correction")

@@ -1,4 +1,4 @@
-"""SPS LES model of Dalrymple & Rogers 2006 in the lesph framework   [spec §6].
+"""SPS LES model of Dalrymple & Rogers 2006 in the lesph framework   [docs/physics.md §5].
 
 Continuity  d rho_i/dt = sum_j m_j u_ij . grad_i W_ij                (no density diffusion)
 Momentum    du_i/dt    = -(1/rho_i) sum_j (p_j + p_i) grad_i W_ij V_j          (as the delta schemes)
@@ -8,223 +8,177 @@ tau_ab/rho = 2 nu_t S_ab - (2/3) nu_t S_gg delta_ab - (2/3) C_I Delta^2 |S|^2 de
 nu_t = (C_s Delta)^2 |S|, S from the plain (unrenormalised) difference gradient, C_s = 0.12,
 C_I = 0.0066, Delta = dx/sqrt(2) in 2D, dx/sqrt(3) in 3D, eta^2 = 0.01 h^2.
 
-Same EOS, c0, kernel and RK4 as the other schemes, so comparisons isolate the model.  Optional
-Shepard density filter every ``shepard_every`` steps (0 = off, the default).
-Passes: (1) velocity gradient -> tau/rho^2 per particle; (2) the rates.
+Same EOS, c0, kernel and RK4 as the other schemes, so comparisons isolate the model.  One
+right-hand side is three passes (STAGES below):
+
+1. ``eos``     p_i, V_i
+2. ``stress``  the plain velocity gradient G_i, S_i = (G_i + G_i^T)/2, |S_i|, nu_t,i and
+               A_i = tau_i / rho_i^2; reduction: max nu_t
+3. ``rates``   continuity and momentum above
+
+Optional Shepard density filter every ``shepard_every`` steps (0 = off, the default), run as the
+stage list ``shepard`` (EOS, then rho_i = sum_j m_j W_ij / sum_j V_j W_ij).
 """
 
 from __future__ import annotations
 
 import math
-from collections import namedtuple
 from functools import lru_cache
 
-import numpy as np
-
-from .. import kernels, operators
-from ..backends import cpu
 from ..config import Param
+from ..gather import inline, inputs, pair_gather
+from ..kernels import x_ji_dot_gradW
+from ..operators import gradient_pass, kernel_sum_pass, sph_operators
 from ..physics.energy import term_power_i
 from ..physics.momentum import pressure_acceleration_ij
 from ..physics.sps import (laminar_viscosity_lo_shao_ij, mass_flux_continuity_ij,
-                           shepard_density_i, sps_eddy_viscosity_i, sps_stress_component_i)
-from ..physics.turbulence import strain_rate_norm_i
+                           shepard_density_i, sps_stress_component_i)
+from ..physics.turbulence import smagorinsky_viscosity_i, strain_rate_norm_i
 from ..vec import vector_ops
-from .base import Rates, Scheme
+from .base import EOS, Scheme
+from .stages import MATRIX, POWER, SCALAR, VECTOR, Pass, outputs
 
-SPSPass1In = operators.inputs("SPSPass1In", "u rho V C_s C_I Delta", __name__)
-SPSPass1Out = namedtuple("SPSPass1Out", "A nu_t S_norm")
-SPSPass2In = operators.inputs("SPSPass2In", "u rho p V m A nu eta2", __name__)
-SPSPass2Out = namedtuple("SPSPass2Out", "drho acc pw")
-ShepardIn = operators.inputs("ShepardIn", "V m", __name__)
-ShepardOut = namedtuple("ShepardOut", "rho")
+StressIn = inputs("StressIn", "u rho V C_s C_I Delta", __name__)
+StressOut = outputs("StressOut", __name__, A=MATRIX, nu_t=SCALAR, S_norm=SCALAR)
+RatesIn = inputs("RatesIn", "u rho p V m A nu eta2", __name__)
+RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
+ShepardIn = inputs("ShepardIn", "V m", __name__)
+ShepardOut = outputs("ShepardOut", __name__, rho_shepard=SCALAR)
 
 TERMS = ("continuity", "pressure", "viscous", "sps")
+ETA2_OVER_H2 = 0.01          # eta^2 = 0.01 h^2 of the Lo-Shao viscosity
 
 
 @lru_cache(maxsize=None)
-def pass1_body(DIM):
+def stress_body(DIM):
+    """A_i = tau_i / rho_i^2 from the plain velocity gradient (tau above is tau/rho)."""
     v = vector_ops(DIM)
-    load, tup, disp, dot, scale, axpy, mzero, outer_axpy = (
-        v.load, v.tup, v.disp, v.dot, v.scale, v.axpy, v.mzero, v.outer_axpy)
-    F = kernels.wendland_c2_F
 
-    @cpu.body(f"DIM={DIM}")
-    def body(i, P, O):
-        x, nbr, u, V = P.x, P.nbr, P.u, P.V
-        L, per = tup(P.L), tup(P.per)
-        h, alpha, R2 = P.h, P.alpha, P.R2
-        xi = load(x, i)
-        ui = load(u, i)
-        G = mzero()
-        for k in range(P.nnbr[i]):
-            j = nbr[i, k]
-            x_ji = disp(xi, load(x, j), L, per)
-            r2 = dot(x_ji, x_ji)
-            if r2 >= R2:
-                continue
-            gradW = scale(-F(np.sqrt(r2), h, alpha), x_ji)
-            G = outer_axpy(V[j], axpy(-1.0, ui, load(u, j)), gradW, G)
-        S_norm = strain_rate_norm_i(G)
-        nu_t = sps_eddy_viscosity_i(P.C_s, P.Delta, S_norm)
-        trace = 0.0
-        for a in range(DIM):
-            trace += G[a * DIM + a]
+    @inline
+    def finish(i, c, acc, P, O):
+        B, G, grho, Sh = acc
+        S = v.sym(G)
+        S_norm = strain_rate_norm_i(S)
+        nu_t = smagorinsky_viscosity_i(P.C_s, P.Delta, S_norm)
+        tr = v.trace(S)
         inv_rho = 1.0 / P.rho[i]
         for a in range(DIM):
             for b in range(DIM):
-                S_ab = 0.5 * (G[a * DIM + b] + G[b * DIM + a])
-                tau = sps_stress_component_i(S_ab, 1.0 if a == b else 0.0, trace, nu_t, P.C_I,
-                                             P.Delta, S_norm)
-                O.A[a * DIM + b, i] = tau * inv_rho       # tau_i / rho_i^2 (tau above is tau/rho)
+                tau = sps_stress_component_i(S[a * DIM + b], 1.0 if a == b else 0.0, tr, nu_t,
+                                             P.C_I, P.Delta, S_norm)
+                O.A[a * DIM + b, i] = tau * inv_rho
         O.nu_t[i] = nu_t
         O.S_norm[i] = S_norm
 
-    return body
+    return gradient_pass(DIM, finish, "sps.stress", "A", CORRECTED=False, VELOCITY=True)
 
 
 @lru_cache(maxsize=None)
-def pass2_body(DIM, CONTINUITY, PRESSURE, VISCOUS, SPS, BUDGET=False):
-    """Rates of the SPS scheme; BUDGET: also pw[i, q], the power of TERMS[q] on particle i
-    [spec §9.1]."""
-    v = vector_ops(DIM)
-    load, tup, store, zero, disp, dot, scale, axpy, mload, matvec = (
-        v.load, v.tup, v.store, v.zero, v.disp, v.dot, v.scale, v.axpy, v.mload, v.matvec)
-    F = kernels.wendland_c2_F
-
+def rates_body(DIM, terms, BUDGET=False):
+    """Rates of the SPS scheme; BUDGET: also pw[i, q], the power of TERMS[q] on particle i."""
+    CONTINUITY, PRESSURE, VISCOUS, SPS = (t in terms for t in TERMS)
     Q_CONT, Q_PRES, Q_VISC, Q_SPS = range(len(TERMS))
+    v = vector_ops(DIM)
+    op = sph_operators(DIM)
+    load, store, zero, dot, axpy, mload, matvec = (
+        v.load, v.store, v.zero, v.dot, v.axpy, v.mload, v.matvec)
 
-    @cpu.body(f"DIM={DIM},terms={(CONTINUITY, PRESSURE, VISCOUS, SPS)},budget={BUDGET}")
-    def body(i, P, O):
-        x, nbr, u, rho, p, V, m, A = P.x, P.nbr, P.u, P.rho, P.p, P.V, P.m, P.A
-        L, per = tup(P.L), tup(P.per)
-        h, alpha, R2 = P.h, P.alpha, P.R2
-        xi = load(x, i)
-        ui = load(u, i)
-        Ai = mload(A, i) if SPS else (0.0,)
-        rho_i = rho[i]
-        p_i = p[i]
-        drho = 0.0
-        acc = zero()
-        e_cont = k_pres = k_visc = k_sps = 0.0        # budget sums (drho and u_i . a_i)
-        for k in range(P.nnbr[i]):
-            j = nbr[i, k]
-            x_ji = disp(xi, load(x, j), L, per)
-            r2 = dot(x_ji, x_ji)
-            if r2 >= R2 or r2 == 0.0:
-                continue
-            Fij = F(np.sqrt(r2), h, alpha)
-            gradW = scale(-Fij, x_ji)
-            u_ij = axpy(-1.0, load(u, j), ui)
-            if CONTINUITY:
-                d = mass_flux_continuity_ij(m[j], dot(u_ij, gradW))
-                drho += d
-                if BUDGET:
-                    e_cont += d
-            if PRESSURE:
-                cp = pressure_acceleration_ij(p_i, p[j], rho_i, V[j])
-                acc = axpy(cp, gradW, acc)
-                if BUDGET:
-                    k_pres += cp * dot(ui, gradW)
-            if VISCOUS:
-                # x_ij . grad_i W_ij = F r^2
-                cv = laminar_viscosity_lo_shao_ij(P.nu, m[j], rho_i, rho[j], Fij * r2, r2, P.eta2)
-                acc = axpy(cv, u_ij, acc)
-                if BUDGET:
-                    k_visc += cv * dot(ui, u_ij)
-            if SPS:
-                # m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W_ij   [spec §6.2]
-                Aj = mload(A, j)
-                t_ij = axpy(1.0, matvec(Ai, gradW), matvec(Aj, gradW))
-                acc = axpy(m[j], t_ij, acc)
-                if BUDGET:
-                    k_sps += m[j] * dot(ui, t_ij)
+    @inline
+    def init(i, P):
+        A_i = mload(P.A, i) if SPS else v.mzero()
+        return (load(P.u, i), A_i, P.rho[i], P.p[i]), (0.0, zero(), (0.0, 0.0, 0.0, 0.0))
+
+    @inline
+    def pair(c, acc, j, x_ji, r2, r, F, P):
+        u_i, A_i, rho_i, p_i = c
+        drho, a, e = acc
+        e_cont, k_pres, k_visc, k_sps = e
+        gradW = op.grad_W(F, x_ji)
+        u_ij = axpy(-1.0, load(P.u, j), u_i)
+        if CONTINUITY:
+            d = mass_flux_continuity_ij(P.m[j], dot(u_ij, gradW))
+            drho += d
+            e_cont += d
+        if PRESSURE:
+            cp = pressure_acceleration_ij(p_i, P.p[j], rho_i, P.V[j])
+            a = axpy(cp, gradW, a)
+            k_pres += cp * dot(u_i, gradW)
+        if VISCOUS:
+            cv = laminar_viscosity_lo_shao_ij(P.nu, P.m[j], rho_i, P.rho[j],
+                                              -x_ji_dot_gradW(F, r2), r2, P.eta2)
+            a = axpy(cv, u_ij, a)
+            k_visc += cv * dot(u_i, u_ij)
+        if SPS:
+            # m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W_ij   [docs/physics.md §5.2]
+            t_ij = axpy(1.0, matvec(A_i, gradW), matvec(mload(P.A, j), gradW))
+            a = axpy(P.m[j], t_ij, a)
+            k_sps += P.m[j] * dot(u_i, t_ij)
+        return (drho, a, (e_cont, k_pres, k_visc, k_sps))
+
+    @inline
+    def finish(i, c, acc, P, O):
+        u_i, A_i, rho_i, p_i = c
+        drho, a, e = acc
+        e_cont, k_pres, k_visc, k_sps = e
         O.drho[i] = drho
-        store(O.acc, i, acc)
+        store(O.acc, i, a)
         if BUDGET:
-            w_i = V[i] * p_i / rho_i
-            O.pw[i, Q_CONT] = term_power_i(m[i], 0.0, w_i, e_cont)
-            O.pw[i, Q_PRES] = term_power_i(m[i], k_pres, w_i, 0.0)
-            O.pw[i, Q_VISC] = term_power_i(m[i], k_visc, w_i, 0.0)
-            O.pw[i, Q_SPS] = term_power_i(m[i], k_sps, w_i, 0.0)
+            m_i = P.m[i]
+            w_i = P.V[i] * p_i / rho_i
+            O.pw[i, Q_CONT] = term_power_i(m_i, 0.0, w_i, e_cont)
+            O.pw[i, Q_PRES] = term_power_i(m_i, k_pres, w_i, 0.0)
+            O.pw[i, Q_VISC] = term_power_i(m_i, k_visc, w_i, 0.0)
+            O.pw[i, Q_SPS] = term_power_i(m_i, k_sps, w_i, 0.0)
 
-    return body
+    return pair_gather(v, init, pair, finish, "sps.rates",
+                       f"DIM={DIM},terms={tuple(sorted(terms))},budget={BUDGET}",
+                       coincident=False)
 
 
 @lru_cache(maxsize=None)
 def shepard_body(DIM):
-    v = vector_ops(DIM)
-    load, tup, disp, dot = v.load, v.tup, v.disp, v.dot
-    W = kernels.wendland_c2_W
+    """rho_i = sum_j m_j W_ij / sum_j V_j W_ij, self included   [docs/physics.md §5.3]."""
 
-    @cpu.body(f"DIM={DIM}")
-    def body(i, P, O):
-        x, nbr, V, m = P.x, P.nbr, P.V, P.m
-        L, per = tup(P.L), tup(P.per)
-        h, alpha, R2 = P.h, P.alpha, P.R2
-        xi = load(x, i)
-        w0 = W(0.0, h, alpha)
-        smw = m[i] * w0
-        svw = V[i] * w0
-        for k in range(P.nnbr[i]):
-            j = nbr[i, k]
-            x_ji = disp(xi, load(x, j), L, per)
-            r2 = dot(x_ji, x_ji)
-            if r2 >= R2:
-                continue
-            w = W(np.sqrt(r2), h, alpha)
-            smw += m[j] * w
-            svw += V[j] * w
-        O.rho[i] = shepard_density_i(smw, svw)
+    @inline
+    def finish(i, acc, P, O):
+        gamma, grad, sum_mW = acc
+        O.rho_shepard[i] = shepard_density_i(sum_mW, gamma)
 
-    return body
+    return kernel_sum_pass(DIM, finish, "sps.shepard", "rho", MASS=True)
 
 
 class SPS(Scheme):
     name = "sps"
+    label = "SPS (D&R 2006)"
     PARAMS = {
-        "C_s": Param(float, 0.12, "Smagorinsky constant C_s  [spec §6.1]", lo=0.0),
-        "C_I": Param(float, 0.0066, "isotropic constant C_I  [spec §6.1]", lo=0.0),
+        "C_s": Param(float, 0.12, "Smagorinsky constant C_s  [docs/physics.md §5.1]", lo=0.0),
+        "C_I": Param(float, 0.0066, "isotropic constant C_I  [docs/physics.md §5.1]", lo=0.0),
         "shepard_every": Param(int, 0, "Shepard density filter every N steps (0 = off)  "
-                               "[spec §6.3]", lo=0),
+                               "[docs/physics.md §5.3]", lo=0),
     }
     TERMS = TERMS
     BUDGET_TERMS = TERMS
+    SNAPSHOT = {"nu_t": "nu_t", "S_norm": "S_norm"}
+    STAGES = (
+        EOS,
+        Pass("stress", lambda s, terms: stress_body(s.dim), StressIn, StressOut,
+             reads=("x", "u", "V"), reduce=(("nu_t_max", "max", "nu_t"),),
+             source="Dalrymple & Rogers 2006; docs/physics.md §5.1-5.2"),
+        Pass("rates", lambda s, terms: rates_body(s.dim, terms, s.budget), RatesIn, RatesOut,
+             reads=("x", "u", "rho", "p", "V", "m", "A"), reduce=(("power", "sum", "pw"),),
+             source="Dalrymple & Rogers 2006; Lo & Shao 2002; docs/physics.md §5.2"),
+    )
+    EXTRA_STAGES = {"shepard": (
+        EOS,
+        Pass("shepard", lambda s, terms: shepard_body(s.dim), ShepardIn, ShepardOut,
+             reads=("x", "V", "m"), source="docs/physics.md §5.3"),
+    )}
 
-    def __init__(self, params, setup):
-        super().__init__(params, setup)
-        d = setup.dim
-        self.Delta = setup.dx / math.sqrt(d)          # dx/sqrt(2) in 2D, dx/sqrt(3) in 3D
-        self.eta2 = 0.01 * setup.h * setup.h
-        self.last = None
-        self.n = -1
-
-    def _work(self, n):
-        if self.n != (n, self.budget):
-            d = self.setup.dim
-            self.n = (n, self.budget)
-            self._o1 = SPSPass1Out(np.empty((d * d, n)), np.empty(n), np.empty(n))
-            self._o2 = SPSPass2Out(np.empty(n), np.empty((d, n)),
-                                   np.empty((n if self.budget else 0, len(TERMS))))
-        return self._o1, self._o2
-
-    def rhs(self, x, u, rho, m, nlist, terms=None):
+    def constants(self):
         s = self.setup
-        terms = self.check_terms(terms)
-        dim, n = x.shape
-        p, V = self.eos(rho, m)
-        geo = operators.geometry(x, nlist, s.h)
-        prm = self.params
-        o1, o2 = self._work(n)
-        cpu.launch(pass1_body(dim), n, SPSPass1In(*geo, u, rho, V, prm["C_s"], prm["C_I"],
-                                                  self.Delta), o1)
-        cpu.launch(pass2_body(dim, *(t in terms for t in self.TERMS), BUDGET=self.budget), n,
-                   SPSPass2In(*geo, u, rho, p, V, m, o1.A, s.nu, self.eta2), o2)
-        self.last = o1
-        return Rates(u, o2.acc, o2.drho, self.term_powers(o2.pw))
-
-    def eddy_viscosity_max(self):
-        return float(self.last.nu_t.max())
+        # Delta = dx/sqrt(2) in 2D, dx/sqrt(3) in 3D (SPHysics, DualSPHysics)
+        return {**super().constants(), "C_s": self.params["C_s"], "C_I": self.params["C_I"],
+                "Delta": s.dx / math.sqrt(s.dim), "eta2": ETA2_OVER_H2 * s.h * s.h}
 
     def filters_now(self, step):
         N = self.params["shepard_every"]
@@ -236,14 +190,6 @@ class SPS(Scheme):
             st = sim.state
             if not sim.nlist.valid(st.x):
                 sim.nlist.build(st.x)
-            _, V = self.eos(st.rho, st.m)
-            out = ShepardOut(np.empty(st.n))
-            cpu.launch(shepard_body(st.dim), st.n,
-                       ShepardIn(*operators.geometry(st.x, sim.nlist, self.setup.h), V, st.m),
-                       out)
-            st.rho = out.rho
-
-    def extra_fields(self):
-        if self.last is None:
-            return {}
-        return {"nu_t": self.last.nu_t.copy(), "S_norm": self.last.S_norm.copy()}
+            f = self.run("shepard", self.EXTRA_STAGES["shepard"], (), st.x, st.u, st.rho, st.m,
+                         sim.nlist)
+            st.rho = self.backend.copy(f["rho_shepard"])

@@ -1,0 +1,128 @@
+"""Per-particle bodies: the unit of work that every backend runs, written once.
+
+A *body* is a Python function ``body(i, P, O)`` that reads the namedtuple of inputs ``P``
+(arrays and scalars) and writes particle (or grid node) i's outputs in the namedtuple ``O``,
+each slot once.  Bodies never allocate, raise or call NumPy ufuncs (``math`` functions only), so
+the same source compiles for the CPU (``numba.njit`` inside a ``prange`` loop) and for a
+``numba.cuda`` kernel (one thread per i); the backends (:mod:`lesph.backends`) do the
+compiling and launching, nothing else in lesph does.
+
+Most bodies are *pair gathers*: for particle i, a loop over its neighbour-table row that hands
+each neighbour j inside the kernel radius to a pair function.  That loop exists once, in
+:func:`pair_gather`; a pass of a scheme is three small inline functions:
+
+    init(i, P)                             -> (c, acc): per-particle constants c, accumulators acc
+    pair(c, acc, j, x_ji, r2, r, F, P)     -> acc, the accumulators with pair (i, j) added
+    finish(i, c, acc, P, O)                writes particle i's outputs
+
+with ``x_ji = x_j - x_i`` the minimum-image displacement, r2 = |x_ji|^2, r = |x_ji| and
+F = F(r) of the kernel (grad_i W_ij = -F x_ji, :mod:`lesph.kernels`).  The accumulators are
+tuples of scalars and small vectors (registers after inlining); the order of the sum over j is
+the row order of the neighbour table, which is fixed by (cell, particle) order: results do not
+depend on the thread count.
+
+Geometry inputs of every pair gather come first in its input tuple (:data:`GEOMETRY_FIELDS`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numba as nb
+
+from .kernels import wendland_c2_F
+
+# Inputs every neighbour gather needs: positions, neighbour table (rows and counts), box edge
+# lengths and periodic flags, smoothing length, kernel normalisation, squared kernel radius.
+# Input tuples are flat (geometry fields first, then the pass's own): Numba's parfor lowering
+# rejects nested tuples of arrays.
+GEOMETRY_FIELDS = ("x", "nbr", "nnbr", "length", "per", "h", "kernel_norm", "R2")
+
+
+def inline(f):
+    """Decorator for the small functions bodies are composed of: inlined at Numba IR level
+    into every body (and so into every CPU launcher or CUDA kernel) that calls them."""
+    return nb.njit(inline="always")(f)
+
+
+class Body:
+    """A per-particle body: the Python function and the names backends key it by.
+
+    ``key`` identifies the specialisation (module, factory and compile-time options) for the
+    compiled-kernel caches; ``stage`` names it in timings (e.g. ``"les.closures"``).
+    ``fastmath``: whether the backend may reassociate and contract (fused multiply-add) the
+    body's arithmetic.  True for the physics; False for the updates of the integrated state
+    (the Runge-Kutta stages, the periodic wrap, the skin check), which round exactly as written.
+    """
+
+    __slots__ = ("py_func", "key", "stage", "fastmath")
+
+    def __init__(self, py_func, key: str, stage: str, fastmath: bool = True):
+        self.py_func = py_func
+        self.key = key
+        self.stage = stage
+        self.fastmath = fastmath
+
+    def __repr__(self):
+        return f"Body({self.key})"
+
+
+# every body made in this process (factories are lru-cached, so one object per specialisation):
+# the PTX compile test walks this registry
+REGISTRY: dict[str, Body] = {}
+
+
+def body(spec: str = "", stage: str | None = None, fastmath: bool = True):
+    """Decorator: make ``f(i, P, O)`` a :class:`Body`.  ``spec`` names the factory's
+    compile-time options (e.g. ``"DIM=2"``); ``stage`` the timing label (default: module and
+    function name); ``fastmath`` as for :class:`Body`."""
+
+    def deco(f):
+        key = f"{f.__module__}.{f.__qualname__}|{spec}|fastmath={fastmath}"
+        b = Body(f, key, stage or f"{f.__module__.rsplit('.', 1)[-1]}.{f.__name__}", fastmath)
+        REGISTRY[key] = b
+        return b
+
+    return deco
+
+
+def inputs(name: str, fields: str, module: str, geometry: bool = True):
+    """namedtuple type for a body's inputs: the geometry fields (for a pair gather) followed by
+    ``fields``.  ``module`` must be the defining module's ``__name__`` and ``name`` its attribute
+    there: the type is pickled by reference into Numba's cache index."""
+    head = GEOMETRY_FIELDS if geometry else ()
+    return namedtuple(name, head + tuple(fields.split()), module=module)
+
+
+def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool = True):
+    """The neighbour loop of lesph: a :class:`Body` that, for particle i, runs ``init``, then
+    ``pair`` for every table entry j with 0 < |x_ji| < R (``coincident=True`` also admits
+    |x_ji| = 0, where grad W = 0 but W does not vanish), then ``finish``.
+
+    ``vec`` is :func:`lesph.vec.vector_ops` of the dimension.  The box arrays become tuples once
+    per particle (``vec.tup``), so the pair loop handles scalars and tuples only.
+    """
+    load, tup, disp, dot = vec.load, vec.tup, vec.disp, vec.dot
+    F = wendland_c2_F
+
+    def gather(i, P, O):
+        x, nbr = P.x, P.nbr
+        length, per = tup(P.length), tup(P.per)
+        h, norm, R2 = P.h, P.kernel_norm, P.R2
+        xi = load(x, i)
+        c, acc = init(i, P)
+        for k in range(P.nnbr[i]):
+            j = nbr[i, k]
+            x_ji = disp(xi, load(x, j), length, per)
+            r2 = dot(x_ji, x_ji)
+            if r2 >= R2:
+                continue
+            if not coincident and r2 == 0.0:   # coincident particles: no direction, skip
+                continue
+            r = math.sqrt(r2)
+            acc = pair(c, acc, j, x_ji, r2, r, F(r, h, norm), P)
+        finish(i, c, acc, P, O)
+
+    gather.__qualname__ = f"pair_gather[{stage}]"
+    return body(spec, stage)(gather)

@@ -1,0 +1,125 @@
+"""Figures and tables of finished decaying-turbulence runs (``lesph report``, ``lesph study``).
+
+Everything is computed from what a run directory holds (params.toml, timeseries.csv and the
+snapshots), so figures can be redrawn without recomputing.  One module a concern:
+:mod:`~lesph.report.data` (run directories, references, MLS gridding),
+:mod:`~lesph.report.metrics` (the numbers), :mod:`~lesph.report.tables` (markdown) and
+:mod:`~lesph.report.figures` (PNG).  The report has four parts:
+
+* **spectra** (seed Figs. 1, 2): u, v (not u + du) MLS-interpolated to the N_g = L/dx periodic
+  grid (:mod:`lesph.mls`, docs/physics.md §9.2), E(n) and Z(n) shell sums (:mod:`lesph.spectra`,
+  §9.3), E(k)/(U^2 L) against kL/(2 pi) with the k^-5/3 (n < n_0) and k^-3 (n > n_0) guide
+  lines, n_0 = 4 sqrt 2, and a marker at k_R = 2 pi/R.  Table: least-squares slopes of log E on
+  log n in the inverse range 2 <= n <= 5 and the direct range 6 <= n <= n_R/2 (n_R = L/R), the
+  slope of Z in the direct range, the energy share of the band k_R/2 < k < k_R, the Parseval
+  residual, and the number of MLS holes (nodes with no particle within R, filled from their
+  neighbours for the FFT: a void in the particles, which the images show).
+* **budget** (Fig. 3): Q_nu, Q_T, Q_delta (and Q_PST, the closure residual) / E_K(0) against
+  tU/L from the time series (lesph.budget), and Q_nu/(Q_T + Q_delta) at the last time.
+* **pressure** (Fig. 4): (p - <p>)/(rho0 U^2) gridded by the same MLS, schemes by row, Re by
+  column, one colour scale per column; the share of the pressure variance above k_R/2.
+* **histories**: E_K/E_K(0), Z/Z(0) against tU/L and against t - t_tr, with an optional
+  spectral reference; t_tr is when the energy outside the four Taylor-Green modes (+-4, +-4)
+  first exceeds half the total, from the gridded snapshot velocities (linear in t between
+  snapshots).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .. import io
+from ..schemes import REPORT_ORDER
+from . import figures, metrics, tables
+from .data import ReportError, Run, load_run, read_columns, read_reference, read_series, sorted_runs
+from .metrics import slope, transition_time
+
+FIGURES = ("spectra", "budget", "pressure", "histories")
+
+__all__ = ["FIGURES", "ReportError", "Run", "load_run", "read_columns", "read_reference",
+           "read_series", "report", "slope", "transition_time"]
+
+
+def _spectra(runs, times, out, tag, reference) -> list[str]:
+    spec = {}
+    for r in sorted_runs(runs):
+        for t in times:
+            s = metrics.spectra(r, t)
+            if s is not None:
+                spec[(r, t)] = s
+    figures.spectra_figures(runs, times, spec, out, tag, reference)
+    return tables.spectra_table(spec)
+
+
+def _budget(runs, out, tag) -> list[str]:
+    rows = [(r, metrics.budget_numbers(r)) for r in sorted_runs(runs) if metrics.has_budget(r)]
+    figures.budget_figure(rows, out, tag)
+    return tables.budget_table(rows)
+
+
+def _pressure(runs, t, out, tag) -> list[str]:
+    rows = []
+    for L_dx in sorted({r.L_dx for r in runs}):
+        fields = {}
+        for r in runs:
+            if r.L_dx == L_dx:
+                pf = metrics.pressure_fluctuation(r, t)
+                share = metrics.pressure_noise(pf, L_dx) if pf is not None else np.nan
+                fields[(r.scheme, r.Re)] = (pf, share)
+        figures.pressure_figure(L_dx, fields, t, out, tag)
+        order = {s: k for k, s in enumerate(REPORT_ORDER)}
+        for (s, Re), (pf, share) in sorted(fields.items(),
+                                           key=lambda kv: (kv[0][1], order.get(kv[0][0], 9))):
+            if pf is not None:
+                rows.append((s, Re, L_dx, float(np.nanstd(pf)), share))
+    return tables.pressure_table(rows, t)
+
+
+def _histories(runs, out, tag, refs, times) -> list[str]:
+    hist = {r: metrics.history(r) for r in runs}
+    figures.histories_figure(runs, hist, out, tag, refs)
+    rows = []
+    for Re in sorted({r.Re for r in runs}):
+        for r in sorted_runs([r for r in runs if r.Re == Re]):
+            h, q = hist[r], r.series
+            rows.append((r.label, int(q["step"][-1]), float(q["wall_s"][-1]), h["t_tr"],
+                         metrics.at_times(h["t"], h["E_K"], times),
+                         metrics.at_times(h["t"], h["enstrophy"], times)))
+        for ref in refs:
+            if abs(ref.get("Re", Re) - Re) <= 1e-9 * Re:
+                rows.append((ref["name"], None, None, ref["t_tr"],
+                             [float(np.interp(s, ref["t"], ref["E_over_E0"])) for s in times],
+                             [float(np.interp(s, ref["t"], ref["Z_over_Z0"])) for s in times]))
+    return tables.histories_table(rows, times)
+
+
+def report(run_dirs, out, figures=FIGURES, times=(1.0, 2.0, 3.0, 5.0), pressure_time=3.0,
+           references=(), tag="", title="Decaying-turbulence report", command="") -> Path:
+    """Write the figures and ``summary<tag>.md`` for the runs in ``run_dirs`` into ``out``."""
+    unknown = set(figures) - set(FIGURES)
+    if unknown:
+        raise ReportError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
+    runs = [load_run(d) for d in run_dirs]
+    if not runs:
+        raise ReportError("no run directories given")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    refs = [read_reference(p) if not isinstance(p, dict) else p for p in references]
+    md = [f"# {title}", ""]
+    if command:
+        md += [f"Made by `{command}`.", ""]
+    md += ["Runs: " + ", ".join(f"`{r.dir.name}` (t = {r.series['t'][-1]:g})" for r in runs), ""]
+    if "spectra" in figures:
+        md += ["## Energy spectra", "",
+               *_spectra(runs, list(times), out, tag, refs[0] if refs else None), ""]
+    if "budget" in figures:
+        md += ["## Heat budget", "", *_budget(runs, out, tag), ""]
+    if "pressure" in figures:
+        md += ["## Pressure", "", *_pressure(runs, pressure_time, out, tag), ""]
+    if "histories" in figures:
+        md += ["## Energy and enstrophy", "", *_histories(runs, out, tag, refs, times), ""]
+    path = out / f"summary{tag}.md"
+    io.atomic_write_text(path, "\n".join(md) + "\n")
+    return path

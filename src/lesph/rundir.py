@@ -1,0 +1,265 @@
+"""The run directory: creation, snapshots, time series, checkpoints, and restart from them.
+
+Layout::
+
+    RUN/params.toml           resolved parameters (a valid case file: ``lesph run RUN/params.toml``)
+    RUN/versions.json         versions of lesph and its dependencies
+    RUN/timeseries.csv        t, step, dt, binding dt limit, energies, momentum, max|u|, rho range,
+                              heats of the energy budget
+    RUN/particles.pvd         ParaView index of the snapshots
+    RUN/particles/snap_NNNNN.vtp
+    RUN/checkpoints/ckpt_SSSSSSSS.h5   HDF5 restart files (the last ``checkpoint_keep``)
+
+Every file is written atomically (temporary name, then rename).  A restart continues bitwise
+identically to a run that was never stopped: the checkpoint holds the state and the positions the
+neighbour table was last built from, and the table is rebuilt from those.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__, io
+from .config import ConfigError, dumps_toml
+from .particles import Particles
+
+
+class RunDirError(RuntimeError):
+    """A run directory cannot be created, written or restarted from."""
+
+
+def step_of(path: Path) -> int:
+    return int(path.stem.split("_")[1])
+
+
+def versions() -> dict:
+    """Versions of lesph, Python and the dependencies, the platform and the git commit."""
+    import h5py
+    import numba
+    out = {"lesph": __version__, "python": sys.version.split()[0], "numpy": np.__version__,
+           "numba": numba.__version__, "h5py": h5py.__version__,
+           "platform": platform.platform()}
+    try:
+        import subprocess
+        here = Path(__file__).resolve().parent
+        r = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True,
+                           text=True, timeout=5)
+        if r.returncode == 0:
+            out["git_commit"] = r.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return out
+
+
+class RunDir:
+    """The outputs of one :class:`lesph.simulation.Simulation` in the directory ``path``."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.pvd: io.PVDIndex | None = None
+
+    def create(self, params: dict) -> None:
+        """Make the directory (it must not exist or be empty) with params.toml and
+        versions.json."""
+        d = self.path
+        if d.exists() and (not d.is_dir() or any(d.iterdir())):
+            raise RunDirError(f"output directory {d} already exists and is not an empty "
+                              f"directory; use another --out, or continue it with --restart {d}")
+        try:
+            (d / "particles").mkdir(parents=True, exist_ok=True)
+            (d / "checkpoints").mkdir(exist_ok=True)
+            io.atomic_write_text(d / "params.toml", dumps_toml(params))
+            io.atomic_write_text(d / "versions.json", json.dumps(versions(), indent=2) + "\n")
+        except OSError as e:
+            raise RunDirError(f"output directory {d} is not writable: {e.strerror or e}") from None
+        self.pvd = io.PVDIndex(d / "particles.pvd")
+
+    # ------------------------------------------------------------------ outputs
+    def write_snapshot(self, sim, name: str | None = None) -> Path:
+        """The current particles as a .vtp, indexed in particles.pvd; ``name`` (e.g.
+        "blowup.vtp") writes an unindexed file with the state fields only."""
+        be = sim.backend
+        if name is None:
+            rel = f"particles/snap_{sim.snapshot_index:05d}.vtp"
+            fields = sim.fields()
+        else:
+            rel = name
+            st = sim.state
+            fields = {"velocity": be.to_host(st.u), "rho": be.to_host(st.rho),
+                      "m": be.to_host(st.m), "id": be.to_host(st.id)}
+        path = self.path / rel
+        io.write_vtp(path, be.to_host(sim.state.x), fields, time=sim.t)
+        if name is None:
+            self.pvd.add(sim.t, rel)
+            sim.snapshot_index += 1
+        return path
+
+    def write_series(self, sim) -> None:
+        io.write_csv(self.path / "timeseries.csv", sim.series_columns(), sim.series)
+
+    def checkpoint_paths(self) -> list[Path]:
+        """Checkpoint files, oldest step first."""
+        return sorted((self.path / "checkpoints").glob("ckpt_*.h5"), key=step_of)
+
+    def write_checkpoint(self, sim) -> Path:
+        """State, neighbour-build positions, budget integrals and clocks; keeps the last
+        ``output.checkpoint_keep`` checkpoints."""
+        self.write_series(sim)
+        be = sim.backend
+        st = sim.state
+        path = self.path / "checkpoints" / f"ckpt_{sim.step_count:08d}.h5"
+        arrays = {f: be.to_host(getattr(st, f)) for f in Particles.FIELDS}
+        arrays |= {"x_build": be.to_host(sim.nlist.x_build), "budget_work": sim.work}
+        attrs = {"t": sim.t, "step": sim.step_count, "dt": sim.dt, "dt_limit": sim.dt_limit,
+                 "snapshot_index": sim.snapshot_index, "neighbour_builds": sim.nlist.builds,
+                 "n_series": len(sim.series), "wall_s": sim.wall(), "params": sim.params,
+                 "lesph": __version__, "q_filter": sim.q_filter,
+                 "E0": np.nan if sim.E0 is None else sim.E0}
+        io.write_checkpoint(path, arrays, attrs)
+        for old in self.checkpoint_paths()[: -sim.op["checkpoint_keep"]]:
+            if old != path:
+                old.unlink(missing_ok=True)
+        return path
+
+    # ------------------------------------------------------------------ restart
+    def load_checkpoint(self, sim, path: Path) -> None:
+        """Put the run ``sim`` in the state of checkpoint ``path`` (table, series, .pvd too)."""
+        arrays, attrs = io.read_checkpoint(path)
+        be = sim.backend
+        try:
+            state = Particles(*(arrays[f] for f in Particles.FIELDS))
+            x_build = arrays["x_build"]
+            t = float(attrs["t"])
+            step = int(attrs["step"])
+            dt = float(attrs["dt"])
+            dt_limit = str(attrs["dt_limit"])
+            snapshot_index = int(attrs["snapshot_index"])
+            wall_offset = float(attrs["wall_s"])
+            builds = int(attrs["neighbour_builds"])
+            n_series = int(attrs["n_series"])
+            saved_params = attrs["params"]
+            work = arrays["budget_work"]
+            q_filter = float(attrs["q_filter"])
+            E0 = float(attrs["E0"])
+            if work.shape != sim.work.shape:
+                raise ValueError(f"budget_work has shape {work.shape}, expected "
+                                 f"{sim.work.shape}")
+        except (KeyError, ValueError, TypeError) as e:
+            raise io.CheckpointError(f"checkpoint {path} is incomplete: {e}") from None
+        changed = changed_keys(saved_params, sim.params)
+        if changed:
+            raise RunDirError(f"cannot restart: {changed[0]} in params.toml differs from the "
+                              f"checkpoint {path.name} (only {OVERRIDABLE_TEXT} may change)")
+        if state.dim != sim.setup.dim:
+            raise io.CheckpointError(f"checkpoint {path} is {state.dim}D, run is "
+                                     f"{sim.setup.dim}D")
+        sim.state = Particles(*(be.to_device(getattr(state, f)) for f in Particles.FIELDS))
+        sim.t, sim.step_count, sim.dt, sim.dt_limit = t, step, dt, dt_limit
+        sim.snapshot_index, sim.wall_offset = snapshot_index, wall_offset
+        sim.work, sim.q_filter = work.copy(), q_filter
+        sim.E0 = None if np.isnan(E0) else E0
+        sim.reschedule()
+        # rebuild the neighbour table exactly as it was (same positions, same cell order), so
+        # that a restarted run is bitwise identical to an uninterrupted one
+        sim.nlist.build(be.to_device(x_build))
+        sim.nlist.builds = builds
+        csv = self.path / "timeseries.csv"
+        try:
+            if csv.exists():
+                _, rows = io.read_csv(csv)
+                cols = sim.series_columns()
+                sim.series = [[int(v) if c in SERIES_INT else v for c, v in zip(cols, r)]
+                              for r in rows[:n_series]]
+            self.pvd = io.PVDIndex(self.path / "particles.pvd")
+            self.pvd.truncate_after(sim.t)
+        except (ValueError, IndexError) as e:
+            raise RunDirError(f"cannot restart: {e}") from None
+
+
+SERIES_INT = ("step", "neighbour_builds")
+
+# settings a restart may change: the schedule, the output, and the numerics that leave the
+# solution alone (the thread count: results are bitwise independent of it; the skin changes
+# which pairs are listed beyond R, not the pairs used)
+RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads",
+                       "numerics.neighbour_skin")
+OVERRIDABLE_TEXT = ("time.t_end, time.max_steps, output.*, numerics.threads and "
+                    "numerics.neighbour_skin")
+
+
+def overridable(key: str) -> bool:
+    return any(key == o or (o.endswith(".") and key.startswith(o)) for o in RESTART_OVERRIDABLE)
+
+
+def changed_keys(old: dict, new: dict, prefix: str = "") -> list[str]:
+    """Dotted keys whose values differ between two parameter dicts, except restart-overridable
+    ones."""
+    out = []
+    for k in sorted(set(old) | set(new)):
+        key = prefix + k
+        a, b = old.get(k), new.get(k)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += changed_keys(a, b, key + ".")
+        elif a != b and not overridable(key):
+            out.append(key)
+    return out
+
+
+def start(params: dict, run_dir, progress=True):
+    """Create a run directory, initialise and run; returns the Simulation."""
+    from .simulation import Simulation
+    sim = Simulation(params, run_dir)
+    sim.out.create(params)
+    sim.initialise()
+    sim.run(progress=progress)
+    return sim
+
+
+def restart(run_dir, overrides: dict | None = None, progress=True):
+    """Continue the run in ``run_dir`` from its last readable checkpoint."""
+    from .config import load_toml, set_dotted
+    from .runconfig import resolve
+    from .simulation import Simulation
+    d = Path(run_dir)
+    if not d.is_dir():
+        raise RunDirError(f"cannot restart: run directory {d} does not exist")
+    ptoml = d / "params.toml"
+    if not ptoml.is_file():
+        raise RunDirError(f"cannot restart: {d} has no params.toml (not a lesph run directory)")
+    raw = load_toml(ptoml)
+    for k, v in (overrides or {}).items():
+        if not overridable(k):
+            raise ConfigError(f"{k}: cannot be changed on restart (only {OVERRIDABLE_TEXT} can)")
+        set_dotted(raw, k, v)
+    params = resolve(raw)
+    sim = Simulation(params, d)
+    out = sim.out
+    cks = out.checkpoint_paths() if (d / "checkpoints").is_dir() else []
+    if not cks:
+        raise RunDirError(f"cannot restart: {d} has no checkpoint in {d / 'checkpoints'}")
+    errors, bad = [], []
+    for ck in reversed(cks):
+        try:
+            out.load_checkpoint(sim, ck)
+            break
+        except io.CheckpointError as e:
+            errors.append(str(e))
+            bad.append(ck)
+            print(f"lesph: warning: {e}; trying an older checkpoint", file=sys.stderr)
+    else:
+        raise RunDirError(f"cannot restart: no readable checkpoint in {d}: {errors[0]}")
+    t_end = params["time"]["t_end"]
+    if "time.t_end" in (overrides or {}) and t_end <= sim.t:
+        raise ConfigError(f"time.t_end = {t_end:g} is not after the time of the checkpoint, "
+                          f"t = {sim.t:g}")
+    # unreadable newer checkpoints are kept aside (not deleted, not mistaken for the latest)
+    for ck in bad:
+        ck.rename(ck.with_name(ck.name + ".corrupt"))
+    io.atomic_write_text(d / "params.toml", dumps_toml(params))
+    sim.run(progress=progress)
+    return sim

@@ -1,0 +1,96 @@
+"""What the two delta-LES-SPH schemes share: their closures pass, parameters and time-step limit.
+
+The closures pass is the gradient pass of :mod:`lesph.operators` (one neighbour loop for B_i,
+the velocity gradient, the density gradient and the shifting sum) closed, per particle, by
+
+    L_i = B_i^-1,  G^L_i = G_i L_i^T,  D_i = (G^L_i + G^L_i^T)/2            [Headway eq. 20]
+    ||D_i|| = sqrt(2 D_i:D_i),  nu^T_i = (C_S ell)^2 ||D_i||                 [Headway eq. 16]
+    nu^delta_i = (C_delta ell)^2 ||D_i||                                      [Headway eq. 21]
+    <grad rho>^L_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j              [Headway eq. 20]  (QL)
+    du_hat_i = -Ma ell c0 S_i,  du_i = min(|du_hat_i|, U_max/2) du_hat_i/|du_hat_i|
+                                                                       [Headway eqs. 23-24]  (QL)
+
+with ell = R the kernel radius.  The velocity gradient is built from u (not u + du) and
+renormalised [docs/physics.md §2.3].
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+from ..config import Param
+from ..gather import inline
+from ..kernels import kernel_norm, kernel_radius, wendland_c2_W
+from ..operators import gradient_pass, sph_operators
+from ..physics.momentum import monaghan_gingold_K
+from ..physics.shifting import shifting_clamp_i, shifting_prefactor
+from ..physics.timestep import dt_viscous
+from ..physics.turbulence import smagorinsky_viscosity_i, strain_rate_norm_i
+from ..vec import vector_ops
+from .base import Scheme
+
+
+@lru_cache(maxsize=None)
+def closures_body(DIM, SHIFTING, RENORMALISED_PSI, N_PST=4):
+    """The closures pass.  Inputs: geometry, u, V, C_S, C_delta, ell; with RENORMALISED_PSI
+    also rho (output gL); with SHIFTING also Ma, c0, U_max, R_pst, W_dx (output du).
+    Outputs: D_norm, nu_t, nu_delta (, gL) (, du)."""
+    v = vector_ops(DIM)
+    op = sph_operators(DIM)
+    store, dot, scale = v.store, v.dot, v.scale
+
+    @inline
+    def finish(i, c, acc, P, O):
+        B, G, grho, S = acc
+        L_i = op.correction_inverse(B)
+        D_norm = strain_rate_norm_i(v.sym(op.renormalised_vector(G, L_i)))
+        O.D_norm[i] = D_norm
+        O.nu_t[i] = smagorinsky_viscosity_i(P.C_S, P.ell, D_norm)
+        O.nu_delta[i] = smagorinsky_viscosity_i(P.C_delta, P.ell, D_norm)
+        if RENORMALISED_PSI:
+            store(O.gL, i, op.renormalised(L_i, grho))
+        if SHIFTING:
+            du_hat = scale(shifting_prefactor(P.Ma, P.ell, P.c0), S)
+            store(O.du, i, scale(shifting_clamp_i(math.sqrt(dot(du_hat, du_hat)), P.U_max),
+                                 du_hat))
+
+    return gradient_pass(DIM, finish, "les.closures",
+                         f"shifting={SHIFTING},renormalised_psi={RENORMALISED_PSI}",
+                         CORRECTED=True, DENSITY=RENORMALISED_PSI, VELOCITY=True,
+                         SHIFTING=SHIFTING, N_PST=N_PST)
+
+
+class DeltaLESBase(Scheme):
+    """Constants, the nu^delta time-step limit and snapshot fields of the delta-LES schemes."""
+
+    SNAPSHOT = {"D_norm": "D_norm", "nu_t": "nu_t", "nu_delta": "nu_delta"}
+
+    def constants(self):
+        s, prm = self.setup, self.params
+        h = s.h
+        return {**super().constants(),
+                "C_S": prm["C_S"], "C_delta": prm["C_delta"],
+                "ell": kernel_radius(h),                 # ell = kernel radius R [Headway §2]
+                "K": monaghan_gingold_K(s.dim),
+                "Ma": s.U / s.c0, "U_max": s.U, "R_pst": prm.get("R_pst", 0.0),
+                "W_dx": wendland_c2_W(s.dx, h, kernel_norm(s.dim, h))}
+
+    def extra_dt_limits(self, cfl):
+        # the nu^delta diffusion limit  [docs/physics.md §6.3]
+        nu_d_max = float(self.scalars["nu_delta_max"])
+        return {"diffusion": dt_viscous(self.params["C_d"], self.setup.h, nu_d_max)} \
+            if nu_d_max > 0 else {}
+
+
+LES_PARAMS = {
+    "C_S": Param(float, 0.12, "Smagorinsky constant C_S of nu^T = (C_S ell)^2 ||D||  "
+                 "[Headway eq. 16]", lo=0.0),
+    "C_delta": Param(float, 1.5, "C_delta of nu^delta = (C_delta ell)^2 ||D||  [Headway eq. 21]",
+                     lo=0.0),
+    # 0.5, a 1.5x margin below where RK4 blows up on the decaying-turbulence case (between 0.75
+    # and 1.0) at a quarter of the steps of 0.125 (validation/cfl, docs/numerics.md)
+    "C_d": Param(float, 0.5, "C_d in the diffusion limit dt = C_d h^2 / max nu^delta "
+                 "[docs/physics.md §6.3; value from validation/cfl]", lo=0.0, lo_open=True,
+                 hi=10.0),
+}

@@ -1,0 +1,186 @@
+"""The rates pass of the delta-SPH family: continuity and momentum of delta-SPH, delta-LES-SPH and
+the quasi-Lagrangian delta-LES-SPH, in one pair loop   [docs/physics.md §2.1, §3, §4;
+Headway eq. 18].
+
+    d rho_i/dt = - rho_i sum_j [(u_j + du_j) - (u_i + du_i)] . grad_i W_ij V_j     continuity
+                 + sum_j (rho_j du_j + rho_i du_i) . grad_i W_ij V_j                shifting_flux
+                 + sum_j delta_ij psi_ij . grad_i W_ij V_j                          diffusion
+    du_i/dt    = - (1/rho_i) sum_j (p_j + p_i) grad_i W_ij V_j                      pressure
+                 + (rho0/rho_i) K sum_j alpha_ij pi_ij grad_i W_ij V_j              viscous, turbulent
+                 + (rho0/rho_i) sum_j [u_j (du_j . grad_i W_ij) + u_i (du_i . grad_i W_ij)] V_j
+                                                                                    shifting_momentum
+                 - (rho0/rho_i) u_i sum_j (du_j - du_i) . grad_i W_ij V_j          divergence_correction
+
+with alpha_ij = nu [viscous] + harmonic mean of nu^T [turbulent].  The schemes differ only in
+compile-time options of the same body:
+
+* ``TRANSPORT``: particles move with u + du (quasi-Lagrangian; the du terms need it);
+* ``PSI_CORRECTED``: psi_ij with the renormalised density gradients (eq. 19) or the
+  Molteni-Colagrossi psi (delta-LES-SPH of Di Mascio et al. 2017);
+* ``CONSTANT_DELTA``: delta_ij = 2 delta h c0 (delta-SPH) instead of the harmonic mean of
+  nu^delta = (C_delta ell)^2 ||D||.
+
+With the energy budget on, the same loop sums the power of every term on particle i
+(:func:`lesph.physics.energy.term_power_i`): continuity split into its u part and its du part
+(``continuity_shift``), each momentum term's u_i . a_i.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+from ..gather import inline, pair_gather
+from ..kernels import x_ji_dot_gradW
+from ..operators import sph_operators
+from ..physics.continuity import shifting_mass_flux_ij, velocity_divergence_ij
+from ..physics.density_diffusion import density_diffusion_ij, psi_dot_gradW_ij
+from ..physics.energy import term_power_i
+from ..physics.momentum import (pi_ij, pressure_acceleration_ij, shifting_divergence_correction_ij,
+                                shifting_momentum_ij, viscous_acceleration_ij)
+from ..physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity_i
+from ..vec import vector_ops
+
+TERMS = ("continuity", "shifting_flux", "diffusion", "pressure", "viscous", "turbulent",
+         "shifting_momentum", "divergence_correction")
+# budget columns the pass can fill: the terms, then the du part of the continuity term
+# (-rho_i sum_j du_ji . grad_i W_ij V_j), which "continuity" includes in the rates
+BUDGET_COLUMNS = TERMS + ("continuity_shift",)
+
+
+def budget_columns(budget_terms) -> tuple[int, ...]:
+    """For each of BUDGET_COLUMNS its column in a scheme's power array, or -1."""
+    return tuple(budget_terms.index(t) if t in budget_terms else -1 for t in BUDGET_COLUMNS)
+
+
+@lru_cache(maxsize=None)
+def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=False,
+               columns=()):
+    """The rates body for the selected ``terms`` (a subset of TERMS).  ``columns``: where each
+    of BUDGET_COLUMNS goes in the power array pw (budget_columns of the scheme's BUDGET_TERMS).
+
+    Inputs: geometry, u, rho, p, V, rho0, nu, K; du (TRANSPORT); gL (PSI_CORRECTED); D_norm,
+    C_S, C_delta, ell (LES terms); delta_ij (CONSTANT_DELTA: its constant value).
+    Outputs: drho, acc, pw."""
+    (CONTINUITY, SHIFT_FLUX, DIFFUSION, PRESSURE, VISCOUS, TURBULENT, SHIFT_MOMENTUM,
+     DIV_CORRECTION) = (t in terms for t in TERMS)
+    (Q_CONT, Q_FLUX, Q_DIFF, Q_PRES, Q_VISC, Q_TURB, Q_SMOM, Q_DIVC, Q_CSHIFT) = (
+        columns if BUDGET else (-1,) * len(BUDGET_COLUMNS))
+    LES_D = (DIFFUSION and not CONSTANT_DELTA) or TURBULENT     # needs the pair's ||D||
+    v = vector_ops(DIM)
+    op = sph_operators(DIM)
+    load, store, zero, dot, axpy = v.load, v.store, v.zero, v.dot, v.axpy
+
+    @inline
+    def init(i, P):
+        u_i = load(P.u, i)
+        du_i = load(P.du, i) if TRANSPORT else zero()
+        gL_i = load(P.gL, i) if PSI_CORRECTED else zero()
+        D_i = P.D_norm[i] if LES_D else 0.0
+        c = (u_i, du_i, gL_i, P.rho[i], P.p[i], D_i, dot(u_i, u_i))
+        # drho, acc, the coefficient of u_i from the du terms, then the budget sums over j:
+        # d rho_i/dt of the density terms and u_i . a_i of the momentum terms
+        acc = (0.0, zero(), 0.0, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0))
+        return c, acc
+
+    @inline
+    def pair(c, acc, j, x_ji, r2, r, F, P):
+        u_i, du_i, gL_i, rho_i, p_i, D_i, u2_i = c
+        drho, a, cu_i, e, k = acc
+        e_cont, e_cshift, e_flux, e_diff = e
+        k_pres, k_visc, k_turb, k_smom, k_divc = k
+        gradW = op.grad_W(F, x_ji)
+        V_j = P.V[j]
+        u_j = load(P.u, j)
+        u_ji = axpy(-1.0, u_i, u_j)
+        du_j = load(P.du, j) if TRANSPORT else zero()
+        ug = dot(u_i, gradW)
+        if LES_D:
+            # nu = (C ell)^2 ||D|| with one ell for all particles, so the harmonic mean of
+            # nu_i, nu_j is (C ell)^2 times that of ||D||_i, ||D||_j (exactly, C = 0
+            # included): one division and one gather serve alpha_ij and delta_ij
+            D_ij = harmonic_mean_ij(D_i, P.D_norm[j])
+        if CONTINUITY:
+            # transport velocity u + du   [Headway eq. 18, 1st term]
+            v_ji = axpy(1.0, axpy(-1.0, du_i, du_j), u_ji) if TRANSPORT else u_ji
+            d = velocity_divergence_ij(rho_i, dot(v_ji, gradW), V_j)
+            drho += d
+            d_u = velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j) if TRANSPORT else d
+            e_cont += d_u
+            e_cshift += d - d_u          # the du part (the term is linear in v_ji)
+        if SHIFT_FLUX:
+            d = shifting_mass_flux_ij(rho_i, P.rho[j], dot(du_i, gradW), dot(du_j, gradW), V_j)
+            drho += d
+            e_flux += d
+        if DIFFUSION:
+            gL_j = load(P.gL, j) if PSI_CORRECTED else zero()
+            psi = psi_dot_gradW_ij(rho_i, P.rho[j], dot(gL_i, x_ji), dot(gL_j, x_ji), r2,
+                                   x_ji_dot_gradW(F, r2))
+            delta_ij = P.delta_ij if CONSTANT_DELTA else \
+                smagorinsky_viscosity_i(P.C_delta, P.ell, D_ij)
+            d = density_diffusion_ij(delta_ij, psi, V_j)
+            drho += d
+            e_diff += d
+        cg = 0.0
+        if PRESSURE:
+            cp = pressure_acceleration_ij(p_i, P.p[j], rho_i, V_j)
+            cg += cp
+            k_pres += cp * ug
+        if VISCOUS or TURBULENT:
+            nu_t_ij = smagorinsky_viscosity_i(P.C_S, P.ell, D_ij) if TURBULENT else 0.0
+            a_ij = (P.nu if VISCOUS else 0.0) + nu_t_ij
+            pi = pi_ij(dot(u_ji, x_ji), r2)
+            cg += viscous_acceleration_ij(a_ij, pi, P.rho0, rho_i, P.K, V_j)
+            # the term is linear in alpha_ij = nu + nu^T_ij: split its power by their shares
+            cv1 = viscous_acceleration_ij(1.0, pi, P.rho0, rho_i, P.K, V_j) * ug
+            if VISCOUS:
+                k_visc += P.nu * cv1
+            k_turb += nu_t_ij * cv1
+        a = axpy(cg, gradW, a)
+        if SHIFT_MOMENTUM:
+            c_j, c_i = shifting_momentum_ij(P.rho0, rho_i, dot(du_i, gradW), dot(du_j, gradW),
+                                            V_j)
+            a = axpy(c_j, u_j, a)
+            cu_i += c_i
+            k_smom += c_j * dot(u_i, u_j) + c_i * u2_i
+        if DIV_CORRECTION:
+            cd = shifting_divergence_correction_ij(P.rho0, rho_i,
+                                                   dot(axpy(-1.0, du_i, du_j), gradW), V_j)
+            cu_i += cd
+            k_divc += cd * u2_i
+        return (drho, a, cu_i, (e_cont, e_cshift, e_flux, e_diff),
+                (k_pres, k_visc, k_turb, k_smom, k_divc))
+
+    @inline
+    def finish(i, c, acc, P, O):
+        u_i, du_i, gL_i, rho_i, p_i, D_i, u2_i = c
+        drho, a, cu_i, e, k = acc
+        e_cont, e_cshift, e_flux, e_diff = e
+        k_pres, k_visc, k_turb, k_smom, k_divc = k
+        O.drho[i] = drho
+        store(O.acc, i, axpy(cu_i, u_i, a))
+        if BUDGET:
+            m_i = rho_i * P.V[i]
+            w_i = P.V[i] * p_i / rho_i
+            if Q_CONT >= 0:
+                O.pw[i, Q_CONT] = term_power_i(m_i, 0.0, w_i, e_cont)
+            if Q_FLUX >= 0:
+                O.pw[i, Q_FLUX] = term_power_i(m_i, 0.0, w_i, e_flux)
+            if Q_DIFF >= 0:
+                O.pw[i, Q_DIFF] = term_power_i(m_i, 0.0, w_i, e_diff)
+            if Q_PRES >= 0:
+                O.pw[i, Q_PRES] = term_power_i(m_i, k_pres, w_i, 0.0)
+            if Q_VISC >= 0:
+                O.pw[i, Q_VISC] = term_power_i(m_i, k_visc, w_i, 0.0)
+            if Q_TURB >= 0:
+                O.pw[i, Q_TURB] = term_power_i(m_i, k_turb, w_i, 0.0)
+            if Q_SMOM >= 0:
+                O.pw[i, Q_SMOM] = term_power_i(m_i, k_smom, w_i, 0.0)
+            if Q_DIVC >= 0:
+                O.pw[i, Q_DIVC] = term_power_i(m_i, k_divc, w_i, 0.0)
+            if Q_CSHIFT >= 0:
+                O.pw[i, Q_CSHIFT] = term_power_i(m_i, 0.0, w_i, e_cshift)
+
+    opts = (f"terms={tuple(sorted(terms))},transport={TRANSPORT},psi_corrected={PSI_CORRECTED},"
+            f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns}")
+    return pair_gather(v, init, pair, finish, "schemes.rates", f"DIM={DIM},{opts}",
+                       coincident=False)

@@ -1,0 +1,131 @@
+"""Schemes as declared stage lists: :class:`Pass` and the driver that walks them.
+
+A scheme's right-hand side is a tuple of passes run in order.  Each :class:`Pass` states, as
+data, the body it launches over all particles, the inputs of that body (by name: geometry,
+state fields x, u, rho, m, outputs of earlier passes, or scalar constants of the scheme), the
+per-particle fields it writes, the fields it reads *at neighbours j* (which a domain
+decomposition must refresh in its halo before the pass: :class:`lesph.halo.Halo`), and the
+global reductions taken after it (a time-step limit, the power of the budget terms).
+
+:func:`run_stages` is the driver: for each pass it refreshes the halo, assembles the input
+tuple, launches the body on the backend and applies the reductions.  Nothing in a scheme
+launches a body itself.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from ..gather import GEOMETRY_FIELDS
+
+# kinds of per-particle outputs: shape (n,), (DIM, n), (DIM*DIM, n), and the per-particle power
+# of every budget term, (n, len(BUDGET_TERMS)) with the budget on and (0, ...) with it off
+SCALAR, VECTOR, MATRIX, POWER = "scalar", "vector", "matrix", "power"
+KINDS = (SCALAR, VECTOR, MATRIX, POWER)
+STATE_FIELDS = ("x", "u", "rho", "m")
+REDUCTIONS = ("max", "sum")
+
+
+def outputs(name: str, module: str, **kinds: str) -> type:
+    """namedtuple type of a body's outputs, ``field=kind`` in order; ``module`` and ``name`` as
+    for :func:`lesph.gather.inputs` (the type is pickled by reference).  The kinds are kept on
+    the type as ``KINDS``."""
+    for f, k in kinds.items():
+        if k not in KINDS:
+            raise ValueError(f"{name}.{f}: unknown output kind {k!r}")
+    t = namedtuple(name, tuple(kinds), module=module)
+    t.KINDS = dict(kinds)
+    return t
+
+
+@dataclass(frozen=True)
+class Pass:
+    """One launch over all particles.
+
+    name:    the pass's name in the stage list (e.g. ``"closures"``).
+    body:    ``body(scheme, terms) -> lesph.gather.Body``, the body specialised for the scheme's
+             dimension, options, selected terms and budget flag (compile-time constants).
+    In, Out: the body's input and output namedtuple types (:func:`lesph.gather.inputs`,
+             :func:`outputs`); inputs name geometry fields, state fields, earlier outputs or
+             constants of the scheme.
+    reads:   per-particle fields the body reads at neighbours j (``x`` is always among them for a
+             gather).  Empty for a pointwise pass.
+    reduce:  ``(scalar, "max" | "sum", output)`` reductions over particles after the pass.
+    source:  where the equations come from (docs/physics.md section, paper equation), for readers.
+    """
+
+    name: str
+    body: Callable
+    In: type
+    Out: type
+    reads: tuple[str, ...] = ()
+    reduce: tuple[tuple[str, str, str], ...] = ()
+    source: str = ""
+
+    @property
+    def gathers(self) -> bool:
+        """True for a neighbour gather (its inputs start with the geometry fields)."""
+        return self.In._fields[:len(GEOMETRY_FIELDS)] == GEOMETRY_FIELDS
+
+
+def check_stages(scheme_name: str, stages, constants) -> None:
+    """Raise ValueError unless every input of every pass is available when the pass runs, every
+    output is new, and ``reads`` and ``reduce`` name fields of the pass."""
+    have = set(STATE_FIELDS)
+    for p in stages:
+        where = f"{scheme_name} pass {p.name!r}"
+        fields = p.In._fields[len(GEOMETRY_FIELDS):] if p.gathers else p.In._fields
+        for f in fields:
+            if f not in have and f not in constants:
+                raise ValueError(f"{where}: input {f!r} is neither a field computed before it "
+                                 f"nor a constant")
+        per_particle = {f for f in fields if f in have} | ({"x"} if p.gathers else set())
+        if not set(p.reads) <= per_particle:
+            raise ValueError(f"{where}: reads {sorted(set(p.reads) - per_particle)} that are "
+                             f"not per-particle inputs")
+        if p.gathers and "x" not in p.reads:
+            raise ValueError(f"{where}: a gather reads x at its neighbours")
+        if not p.gathers and p.reads:
+            raise ValueError(f"{where}: a pointwise pass reads nothing at neighbours")
+        for f in p.Out._fields:
+            if f in have:
+                raise ValueError(f"{where}: output {f!r} is already a field")
+            have.add(f)
+        for s, op, f in p.reduce:
+            if op not in REDUCTIONS or f not in p.Out._fields:
+                raise ValueError(f"{where}: bad reduction {(s, op, f)}")
+
+
+def allocate(backend, Out: type, n: int, dim: int, n_budget: int, budget: bool):
+    """An instance of Out with arrays of the declared kinds for n particles."""
+    shapes = {SCALAR: (n,), VECTOR: (dim, n), MATRIX: (dim * dim, n),
+              POWER: (n if budget else 0, n_budget)}
+    return Out(*(backend.empty(shapes[k]) for k in Out.KINDS.values()))
+
+
+def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple,
+               constants: dict, scalars: dict) -> dict:
+    """Run the passes in order on ``state`` (x, u, rho, m); returns every field by name.
+
+    bodies, outs: per pass, the specialised body and its output arrays.  Before a gather the
+    halo refreshes the fields it reads at neighbours; after each pass its reductions are
+    stored in ``scalars``.
+    """
+    fields = dict(state)
+    geo = dict(zip(GEOMETRY_FIELDS, geometry))
+    n = state["x"].shape[1]
+    for p, b, out in zip(stages, bodies, outs):
+        if p.gathers:
+            halo.refresh(p.reads, fields)
+            P = p.In(*(geo[k] if k in geo else fields[k] if k in fields else constants[k]
+                       for k in p.In._fields))
+        else:
+            P = p.In(*(fields[k] if k in fields else constants[k] for k in p.In._fields))
+        backend.launch(b, n, P, out)
+        fields.update(zip(p.Out._fields, out))
+        for s, op, f in p.reduce:
+            a = fields[f]
+            scalars[s] = backend.max(a) if op == "max" else backend.sum(a, axis=0)
+    return fields

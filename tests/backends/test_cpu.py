@@ -1,0 +1,75 @@
+"""The CPU backend: kernel cache, the cell sort, reductions, thread count."""
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from lesph.backends import make
+from helpers import BE
+
+SNIPPET = """
+import numpy as np
+from lesph import operators
+from lesph.backends import make
+from lesph.domain import Box
+from lesph.neighbours import NeighbourList
+be = make("cpu", 1)
+n = 20; dx = 1.0 / n
+g = (np.arange(n) + 0.5) * dx
+X, Y = np.meshgrid(g, g, indexing="ij")
+x = np.vstack([X.ravel(), Y.ravel()])
+nl = NeighbourList(Box((0.0, 0.0), (1.0, 1.0), (True, True)), 4 * dx, 0.0, be)
+nl.build(x)
+print(round(float(operators.kernel_sum(be, x, np.full(n * n, dx * dx), nl, 2 * dx)[0]), 4))
+"""
+
+
+def test_stale_cache_index_is_replaced_not_fatal(tmp_path):
+    """A launcher cache index that cannot be unpickled (e.g. written by another lesph version,
+    naming a class that no longer exists) must be treated as a miss.  The kernels are cached in
+    a private NUMBA_CACHE_DIR, so the test does not touch the real cache."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    run = lambda: subprocess.run([sys.executable, "-c", SNIPPET], capture_output=True, text=True,
+                                 timeout=300, env=env)
+    r = run()                                   # make sure the indexes exist
+    assert r.returncode == 0 and r.stdout.strip() == "1.0012", r.stderr
+    # the launchers' indexes (the other cached functions take only arrays and scalars)
+    indexes = [p for p in tmp_path.rglob("*.nbi") if "launcher" in p.name]
+    assert indexes
+    for index in indexes:
+        index.write_bytes(b"\x80\x04not a pickle")
+    r = run()
+    assert r.returncode == 0 and r.stdout.strip() == "1.0012", r.stderr
+
+
+def test_sort_cells_is_a_stable_sort_by_cell():
+    rng = np.random.default_rng(2)
+    x = rng.uniform(0, 1, (3, 2000))
+    lo, nc = np.zeros(3), np.array([5, 4, 3])
+    order, cell_start, coords = BE.sort_cells(x, lo, nc / 1.0, nc)
+    assert np.array_equal(coords, np.floor(x * nc[:, None]).astype(np.int64))
+    cell = coords[0] + nc[0] * (coords[1] + nc[1] * coords[2])
+    assert np.array_equal(order, np.argsort(cell, kind="stable"))
+    assert np.array_equal(np.diff(cell_start), np.bincount(cell, minlength=nc.prod()))
+
+
+def test_reductions():
+    a = np.random.default_rng(0).normal(size=(3, 1001))
+    assert BE.sum(a, axis=1).tolist() == np.sum(a, axis=1).tolist()
+    assert BE.max(a) == a.max() and BE.min(a) == a.min()
+    assert BE.max_norm(a) == pytest.approx(np.sqrt((a * a).sum(axis=0)).max(), rel=1e-15)
+    assert BE.max(np.empty(0)) == -np.inf and BE.max_norm(np.empty((2, 0))) == 0.0
+
+
+def test_threads_and_unknown_backend():
+    import numba
+    be = make("cpu", 1)
+    assert be.threads == 1 and numba.get_num_threads() == 1
+    assert make("cpu", None).threads == 1          # None keeps the process's setting
+    be.set_threads(0)
+    assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
+    with pytest.raises(ValueError, match="unknown backend 'cuda'; available: cpu"):
+        make("cuda")
