@@ -1,5 +1,8 @@
 """Particle sets shared by the tests."""
 
+import hashlib
+from pathlib import Path
+
 import numpy as np
 
 from lesph.backends import make
@@ -27,3 +30,12 @@ def disordered(n, L=1.0, dim=2, amp=0.3, seed=0):
     x = x + amp * dx * rng.uniform(-1, 1, x.shape)
     periodic_box(L, dim).wrap(x)
     return x, dx
+
+
+def temp_files(directory: Path) -> list[str]:
+    """Names of the atomic writers' temporary files in a directory."""
+    return sorted(p.name for p in directory.iterdir() if ".tmp-" in p.name)
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()

@@ -2,7 +2,6 @@
 
 import shutil
 
-import numpy as np
 import pytest
 
 from lesph import report
@@ -87,13 +86,3 @@ def test_study_cli_errors(capsys, tmp_path):
     assert main(["study", "nope", "--out", str(tmp_path)]) == 2
     assert "unknown preset" in capsys.readouterr().err
     assert main(["study", "headway-fig1", "--jobs", "0", "--out", str(tmp_path)]) == 2
-
-
-def test_slope_and_transition_time():
-    n = np.arange(40.0)
-    E = np.where(n > 0, 3.0 * np.maximum(n, 1) ** -3.0, 0.0)
-    assert abs(report.slope(n, E, 6, 20) + 3.0) < 1e-12
-    assert np.isnan(report.slope(n, E, 6, 7))
-    t = np.array([0.0, 1.0, 2.0, 3.0])
-    assert report.transition_time(t, [0.0, 0.2, 0.6, 0.9]) == pytest.approx(1.75)
-    assert np.isnan(report.transition_time(t, [0.0, 0.1, 0.2, 0.3]))

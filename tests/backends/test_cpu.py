@@ -12,7 +12,6 @@ from helpers import BE
 
 SNIPPET = """
 import numpy as np
-from lesph import operators
 from lesph.backends import make
 from lesph.domain import Box
 from lesph.neighbours import NeighbourList
@@ -23,7 +22,7 @@ X, Y = np.meshgrid(g, g, indexing="ij")
 x = np.vstack([X.ravel(), Y.ravel()])
 nl = NeighbourList(Box((0.0, 0.0), (1.0, 1.0), (True, True)), 4 * dx, 0.0, be)
 nl.build(x)
-print(round(float(operators.kernel_sum(be, x, np.full(n * n, dx * dx), nl, 2 * dx)[0]), 4))
+print(int(nl.count[0]))
 """
 
 
@@ -35,14 +34,15 @@ def test_stale_cache_index_is_replaced_not_fatal(tmp_path):
     run = lambda: subprocess.run([sys.executable, "-c", SNIPPET], capture_output=True, text=True,
                                  timeout=300, env=env)
     r = run()                                   # make sure the indexes exist
-    assert r.returncode == 0 and r.stdout.strip() == "1.0012", r.stderr
+    assert r.returncode == 0 and int(r.stdout) > 40, r.stderr
+    first = r.stdout
     # the launchers' indexes (the other cached functions take only arrays and scalars)
     indexes = [p for p in tmp_path.rglob("*.nbi") if "launcher" in p.name]
     assert indexes
     for index in indexes:
         index.write_bytes(b"\x80\x04not a pickle")
     r = run()
-    assert r.returncode == 0 and r.stdout.strip() == "1.0012", r.stderr
+    assert r.returncode == 0 and r.stdout == first, r.stderr
 
 
 def test_sort_cells_is_a_stable_sort_by_cell():

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numba as nb
 import numpy as np
-from numba.core.caching import FunctionCache
+from numba.core.caching import FunctionCache, IndexDataCacheFile
 
 from ..neighbours import cell_coordinate, cell_index
 from .base import Backend
@@ -50,15 +50,22 @@ FASTMATH = {"nsz", "contract", "arcp", "afn", "reassoc"}
 
 
 class _KeyedCache(FunctionCache):
-    """Numba function cache whose index key is an explicit, process-independent string."""
+    """Numba function cache whose index key is an explicit, process-independent string, with
+    index and data files of its own per key (every launcher is the same closure, so by default
+    all would share one index file, which processes compiling different bodies at the same time
+    overwrite in turn)."""
 
     def __init__(self, py_func, key: str):
         super().__init__(py_func)
         self._lesph_key = key
+        self._digest = hashlib.sha256(key.encode()).hexdigest()
+        self._cache_file = IndexDataCacheFile(
+            cache_path=self._cache_path,
+            filename_base=f"{self._impl.filename_base}-{self._digest[:20]}",
+            source_stamp=self._impl.locator.get_source_stamp())
 
     def _index_key(self, sig, codegen):
-        digest = hashlib.sha256(self._lesph_key.encode()).hexdigest()
-        return (sig, codegen.magic_tuple(), (digest, SOURCE_HASH))
+        return (sig, codegen.magic_tuple(), (self._digest, SOURCE_HASH))
 
     # The index pickles argument types (our namedtuple classes) by reference; an index written
     # by another version of lesph may name a class that no longer exists.  Numba lets that

@@ -82,6 +82,7 @@ class Scheme:
     STAGES: tuple[Pass, ...] = ()
     RATES = ("u", "acc", "drho")
     SNAPSHOT: dict[str, str] = {}
+    WEIGHTED_TERMS: tuple[str, ...] = ()          # terms whose run-time weights w_<term> bodies read
     EXTRA_STAGES: dict[str, tuple[Pass, ...]] = {}   # stage lists run outside the RHS (filters)
 
     def __init__(self, params: dict, setup: Setup, backend, halo: Halo | None = None):
@@ -91,7 +92,7 @@ class Scheme:
         self.backend = backend
         self.halo = halo or Halo()
         self.budget = False
-        self.consts = self.constants()
+        self.consts = self.constants() | {f"w_{t}": 1.0 for t in self.WEIGHTED_TERMS}
         check_stages(self.name, self.STAGES, self.consts)
         for stages in self.EXTRA_STAGES.values():
             check_stages(self.name, stages, self.consts)
@@ -119,11 +120,21 @@ class Scheme:
             raise ValueError(f"unknown {self.name} terms {sorted(unknown)}; known: {self.TERMS}")
         return terms
 
+    def compiled(self, terms) -> tuple[tuple[str, ...], bool]:
+        """(terms to compile, SELECT) for a term selection: the scheme's own selection is
+        compiled as such; any other subset uses one body of all TERMS with run-time weights
+        (so that term-by-term evaluations do not compile a body per subset)."""
+        if set(terms) == set(self.default_terms()):
+            return tuple(terms), False
+        return self.TERMS, True
+
     def rhs(self, x, u, rho, m, nlist, terms=None) -> Rates:
         """The rates of the selected terms (default: the scheme's), by walking STAGES.
 
         The returned arrays are the scheme's work arrays, overwritten by the next call."""
-        f = self.run("rhs", self.STAGES, self.check_terms(terms), x, u, rho, m, nlist)
+        terms = self.check_terms(terms)
+        self.consts.update({f"w_{t}": float(t in terms) for t in self.WEIGHTED_TERMS})
+        f = self.run("rhs", self.STAGES, terms, x, u, rho, m, nlist)
         self.last = f
         dxdt, dudt, drhodt = (f[k] for k in self.RATES)
         return Rates(dxdt, dudt, drhodt, self.scalars.get("power") if self.budget else None)

@@ -18,12 +18,13 @@ from __future__ import annotations
 from ..gather import inputs
 from .base import EOS
 from .les import LES_PARAMS, DeltaLESBase, closures_body
-from .rates import budget_columns, rates_body
+from . import rates
+from .rates import rates_inputs
 from .stages import POWER, SCALAR, VECTOR, Pass, outputs
 
 ClosuresIn = inputs("ClosuresIn", "u V C_S C_delta ell", __name__)
 ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_delta=SCALAR)
-RatesIn = inputs("RatesIn", "u rho p V D_norm C_S C_delta ell rho0 nu K", __name__)
+RatesIn = rates_inputs("RatesIn", "u rho p V D_norm C_S C_delta ell rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 
 
@@ -33,14 +34,14 @@ class DeltaLES(DeltaLESBase):
     PARAMS = dict(LES_PARAMS)
     TERMS = ("continuity", "diffusion", "pressure", "viscous", "turbulent")
     BUDGET_TERMS = TERMS
+    WEIGHTED_TERMS = rates.TERMS
     STAGES = (
         EOS,
         Pass("closures", lambda s, terms: closures_body(s.dim, False, False),
              ClosuresIn, ClosuresOut, reads=("x", "u", "V"),
              reduce=(("nu_t_max", "max", "nu_t"), ("nu_delta_max", "max", "nu_delta")),
              source="Headway eqs. 16, 20, 21; docs/physics.md §2.3, §3"),
-        Pass("rates", lambda s, terms: rates_body(s.dim, terms, False, False, False, s.budget,
-                                                  budget_columns(s.BUDGET_TERMS)),
+        Pass("rates", lambda s, terms: rates.for_scheme(s, terms, False, False, False),
              RatesIn, RatesOut, reads=("x", "u", "rho", "p", "V", "D_norm"),
              reduce=(("power", "sum", "pw"),),
              source="Headway eq. 18 with du = 0 and psi^MC; docs/physics.md §3"),

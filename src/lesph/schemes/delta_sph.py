@@ -26,12 +26,13 @@ from ..physics.density_diffusion import delta_sph_coefficient
 from ..physics.momentum import monaghan_gingold_K
 from ..vec import vector_ops
 from .base import EOS, Scheme
-from .rates import budget_columns, rates_body
+from . import rates
+from .rates import rates_inputs
 from .stages import POWER, SCALAR, VECTOR, Pass, outputs
 
 DensityGradientIn = inputs("DensityGradientIn", "V rho", __name__)
 DensityGradientOut = outputs("DensityGradientOut", __name__, gL=VECTOR)
-RatesIn = inputs("RatesIn", "u rho p V gL delta_ij rho0 nu K", __name__)
+RatesIn = rates_inputs("RatesIn", "u rho p V gL delta_ij rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 TERMS = ("continuity", "diffusion", "pressure", "viscous")
 
@@ -60,13 +61,13 @@ class DeltaSPH(Scheme):
     }
     TERMS = TERMS
     BUDGET_TERMS = TERMS
+    WEIGHTED_TERMS = rates.TERMS
     STAGES = (
         EOS,
         Pass("density_gradient", lambda s, terms: density_gradient_body(s.dim),
              DensityGradientIn, DensityGradientOut, reads=("x", "rho", "V"),
              source="Headway eq. 20; docs/physics.md §2.2"),
-        Pass("rates", lambda s, terms: rates_body(s.dim, terms, False, True, True, s.budget,
-                                                  budget_columns(s.BUDGET_TERMS)),
+        Pass("rates", lambda s, terms: rates.for_scheme(s, terms, False, True, True),
              RatesIn, RatesOut, reads=("x", "u", "rho", "p", "V", "gL"),
              reduce=(("power", "sum", "pw"),),
              source="Antuono et al. 2010, 2012; docs/physics.md §4"),

@@ -29,8 +29,9 @@ from ..config import Param
 from ..gather import body, inputs
 from ..vec import vector_ops
 from .les import LES_PARAMS, DeltaLESBase, closures_body
-from .rates import BUDGET_COLUMNS, TERMS, budget_columns, rates_body
 from .base import EOS
+from . import rates
+from .rates import BUDGET_COLUMNS, TERMS, rates_inputs
 from .stages import POWER, SCALAR, VECTOR, Pass, outputs
 
 ClosuresIn = inputs("ClosuresIn", "u rho V C_S C_delta ell Ma c0 U_max R_pst W_dx", __name__)
@@ -38,7 +39,7 @@ ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_de
                       gL=VECTOR, du=VECTOR)
 KinematicsIn = inputs("KinematicsIn", "u du", __name__, geometry=False)
 KinematicsOut = outputs("KinematicsOut", __name__, dxdt=VECTOR)
-RatesIn = inputs("RatesIn", "u du rho p V gL D_norm C_S C_delta ell rho0 nu K", __name__)
+RatesIn = rates_inputs("RatesIn", "u du rho p V gL D_norm C_S C_delta ell rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 
 
@@ -68,6 +69,7 @@ class QLDeltaLES(DeltaLESBase):
     }
     TERMS = TERMS
     BUDGET_TERMS = BUDGET_COLUMNS
+    WEIGHTED_TERMS = rates.TERMS
     RATES = ("dxdt", "acc", "drho")
     SNAPSHOT = {**DeltaLESBase.SNAPSHOT, "du": "delta_u"}
     STAGES = (
@@ -78,8 +80,7 @@ class QLDeltaLES(DeltaLESBase):
              source="Headway eqs. 16, 20, 21, 23, 24; docs/physics.md §2.2-2.4"),
         Pass("kinematics", lambda s, terms: kinematics_body(s.dim), KinematicsIn,
              KinematicsOut, source="Headway eq. 18 (dx/dt = u + du)"),
-        Pass("rates", lambda s, terms: rates_body(s.dim, terms, True, True, False, s.budget,
-                                                  budget_columns(s.BUDGET_TERMS)),
+        Pass("rates", lambda s, terms: rates.for_scheme(s, terms, True, True, False),
              RatesIn, RatesOut, reads=("x", "u", "du", "rho", "p", "V", "gL", "D_norm"),
              reduce=(("power", "sum", "pw"),),
              source="Headway eqs. 18, 19, 21; docs/physics.md §2.1-2.2, §7"),

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from ..gather import inline, pair_gather
+from ..gather import inline, inputs, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import sph_operators
 from ..physics.continuity import shifting_mass_flux_ij, velocity_divergence_ij
@@ -52,15 +52,21 @@ def budget_columns(budget_terms) -> tuple[int, ...]:
     return tuple(budget_terms.index(t) if t in budget_terms else -1 for t in BUDGET_COLUMNS)
 
 
+WEIGHTS = tuple(f"w_{t}" for t in TERMS)
+
+
 @lru_cache(maxsize=None)
 def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=False,
-               columns=()):
-    """The rates body for the selected ``terms`` (a subset of TERMS).  ``columns``: where each
-    of BUDGET_COLUMNS goes in the power array pw (budget_columns of the scheme's BUDGET_TERMS).
+               columns=(), SELECT=False):
+    """The rates body of ``terms`` (a subset of TERMS).  ``columns``: where each of
+    BUDGET_COLUMNS goes in the power array pw (budget_columns of the scheme's BUDGET_TERMS).
+    SELECT: every term is also multiplied by its run-time weight ``w_<term>`` (1 or 0), so that
+    one compiled body gives any subset of ``terms`` (the term-by-term evaluations of the tests);
+    without it the weights are the constant 1, folded away, and the selection is compile-time.
 
-    Inputs: geometry, u, rho, p, V, rho0, nu, K; du (TRANSPORT); gL (PSI_CORRECTED); D_norm,
-    C_S, C_delta, ell (LES terms); delta_ij (CONSTANT_DELTA: its constant value).
-    Outputs: drho, acc, pw."""
+    Inputs: geometry, u, rho, p, V, rho0, nu, K, the weights; du (TRANSPORT); gL
+    (PSI_CORRECTED); D_norm, C_S, C_delta, ell (LES terms); delta_ij (CONSTANT_DELTA: its
+    constant value).  Outputs: drho, acc, pw."""
     (CONTINUITY, SHIFT_FLUX, DIFFUSION, PRESSURE, VISCOUS, TURBULENT, SHIFT_MOMENTUM,
      DIV_CORRECTION) = (t in terms for t in TERMS)
     (Q_CONT, Q_FLUX, Q_DIFF, Q_PRES, Q_VISC, Q_TURB, Q_SMOM, Q_DIVC, Q_CSHIFT) = (
@@ -88,6 +94,12 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
         drho, a, cu_i, e, k = acc
         e_cont, e_cshift, e_flux, e_diff = e
         k_pres, k_visc, k_turb, k_smom, k_divc = k
+        if SELECT:
+            w_cont, w_flux, w_diff, w_pres, w_visc, w_turb, w_smom, w_divc = (
+                P.w_continuity, P.w_shifting_flux, P.w_diffusion, P.w_pressure, P.w_viscous,
+                P.w_turbulent, P.w_shifting_momentum, P.w_divergence_correction)
+        else:
+            w_cont = w_flux = w_diff = w_pres = w_visc = w_turb = w_smom = w_divc = 1.0
         gradW = op.grad_W(F, x_ji)
         V_j = P.V[j]
         u_j = load(P.u, j)
@@ -102,13 +114,15 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
         if CONTINUITY:
             # transport velocity u + du   [Headway eq. 18, 1st term]
             v_ji = axpy(1.0, axpy(-1.0, du_i, du_j), u_ji) if TRANSPORT else u_ji
-            d = velocity_divergence_ij(rho_i, dot(v_ji, gradW), V_j)
+            d = w_cont * velocity_divergence_ij(rho_i, dot(v_ji, gradW), V_j)
             drho += d
-            d_u = velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j) if TRANSPORT else d
+            d_u = w_cont * velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j) if TRANSPORT \
+                else d
             e_cont += d_u
             e_cshift += d - d_u          # the du part (the term is linear in v_ji)
         if SHIFT_FLUX:
-            d = shifting_mass_flux_ij(rho_i, P.rho[j], dot(du_i, gradW), dot(du_j, gradW), V_j)
+            d = w_flux * shifting_mass_flux_ij(rho_i, P.rho[j], dot(du_i, gradW), dot(du_j, gradW),
+                                               V_j)
             drho += d
             e_flux += d
         if DIFFUSION:
@@ -117,34 +131,36 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
                                    x_ji_dot_gradW(F, r2))
             delta_ij = P.delta_ij if CONSTANT_DELTA else \
                 smagorinsky_viscosity_i(P.C_delta, P.ell, D_ij)
-            d = density_diffusion_ij(delta_ij, psi, V_j)
+            d = w_diff * density_diffusion_ij(delta_ij, psi, V_j)
             drho += d
             e_diff += d
         cg = 0.0
         if PRESSURE:
-            cp = pressure_acceleration_ij(p_i, P.p[j], rho_i, V_j)
+            cp = w_pres * pressure_acceleration_ij(p_i, P.p[j], rho_i, V_j)
             cg += cp
             k_pres += cp * ug
         if VISCOUS or TURBULENT:
-            nu_t_ij = smagorinsky_viscosity_i(P.C_S, P.ell, D_ij) if TURBULENT else 0.0
-            a_ij = (P.nu if VISCOUS else 0.0) + nu_t_ij
+            nu_t_ij = w_turb * smagorinsky_viscosity_i(P.C_S, P.ell, D_ij) if TURBULENT else 0.0
+            nu_ij = w_visc * P.nu if VISCOUS else 0.0
+            a_ij = nu_ij + nu_t_ij
             pi = pi_ij(dot(u_ji, x_ji), r2)
             cg += viscous_acceleration_ij(a_ij, pi, P.rho0, rho_i, P.K, V_j)
             # the term is linear in alpha_ij = nu + nu^T_ij: split its power by their shares
             cv1 = viscous_acceleration_ij(1.0, pi, P.rho0, rho_i, P.K, V_j) * ug
             if VISCOUS:
-                k_visc += P.nu * cv1
+                k_visc += nu_ij * cv1
             k_turb += nu_t_ij * cv1
         a = axpy(cg, gradW, a)
         if SHIFT_MOMENTUM:
             c_j, c_i = shifting_momentum_ij(P.rho0, rho_i, dot(du_i, gradW), dot(du_j, gradW),
-                                            V_j)
+                                            w_smom * V_j)
             a = axpy(c_j, u_j, a)
             cu_i += c_i
             k_smom += c_j * dot(u_i, u_j) + c_i * u2_i
         if DIV_CORRECTION:
-            cd = shifting_divergence_correction_ij(P.rho0, rho_i,
-                                                   dot(axpy(-1.0, du_i, du_j), gradW), V_j)
+            cd = w_divc * shifting_divergence_correction_ij(P.rho0, rho_i,
+                                                            dot(axpy(-1.0, du_i, du_j), gradW),
+                                                            V_j)
             cu_i += cd
             k_divc += cd * u2_i
         return (drho, a, cu_i, (e_cont, e_cshift, e_flux, e_diff),
@@ -181,6 +197,18 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
                 O.pw[i, Q_CSHIFT] = term_power_i(m_i, 0.0, w_i, e_cshift)
 
     opts = (f"terms={tuple(sorted(terms))},transport={TRANSPORT},psi_corrected={PSI_CORRECTED},"
-            f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns}")
+            f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns},select={SELECT}")
     return pair_gather(v, init, pair, finish, "schemes.rates", f"DIM={DIM},{opts}",
                        coincident=False)
+
+
+def for_scheme(scheme, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA):
+    """The rates body of a scheme for a term selection (:meth:`Scheme.compiled`)."""
+    compiled, select = scheme.compiled(terms)
+    return rates_body(scheme.dim, compiled, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA,
+                      scheme.budget, budget_columns(scheme.BUDGET_TERMS), select)
+
+
+def rates_inputs(name: str, fields: str, module: str):
+    """The input type of a rates pass: the geometry, ``fields`` and the term weights."""
+    return inputs(name, fields + " " + " ".join(WEIGHTS), module)

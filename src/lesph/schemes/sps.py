@@ -40,7 +40,8 @@ from .stages import MATRIX, POWER, SCALAR, VECTOR, Pass, outputs
 
 StressIn = inputs("StressIn", "u rho V C_s C_I Delta", __name__)
 StressOut = outputs("StressOut", __name__, A=MATRIX, nu_t=SCALAR, S_norm=SCALAR)
-RatesIn = inputs("RatesIn", "u rho p V m A nu eta2", __name__)
+RatesIn = inputs("RatesIn", "u rho p V m A nu eta2 w_continuity w_pressure w_viscous w_sps",
+                 __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 ShepardIn = inputs("ShepardIn", "V m", __name__)
 ShepardOut = outputs("ShepardOut", __name__, rho_shepard=SCALAR)
@@ -74,8 +75,9 @@ def stress_body(DIM):
 
 
 @lru_cache(maxsize=None)
-def rates_body(DIM, terms, BUDGET=False):
-    """Rates of the SPS scheme; BUDGET: also pw[i, q], the power of TERMS[q] on particle i."""
+def rates_body(DIM, terms, BUDGET=False, SELECT=False):
+    """Rates of the SPS scheme; BUDGET: also pw[i, q], the power of TERMS[q] on particle i;
+    SELECT: run-time term weights w_<term>, as in :func:`lesph.schemes.rates.rates_body`."""
     CONTINUITY, PRESSURE, VISCOUS, SPS = (t in terms for t in TERMS)
     Q_CONT, Q_PRES, Q_VISC, Q_SPS = range(len(TERMS))
     v = vector_ops(DIM)
@@ -93,26 +95,31 @@ def rates_body(DIM, terms, BUDGET=False):
         u_i, A_i, rho_i, p_i = c
         drho, a, e = acc
         e_cont, k_pres, k_visc, k_sps = e
+        if SELECT:
+            w_cont, w_pres, w_visc, w_sps = (P.w_continuity, P.w_pressure, P.w_viscous,
+                                             P.w_sps)
+        else:
+            w_cont = w_pres = w_visc = w_sps = 1.0
         gradW = op.grad_W(F, x_ji)
         u_ij = axpy(-1.0, load(P.u, j), u_i)
         if CONTINUITY:
-            d = mass_flux_continuity_ij(P.m[j], dot(u_ij, gradW))
+            d = w_cont * mass_flux_continuity_ij(P.m[j], dot(u_ij, gradW))
             drho += d
             e_cont += d
         if PRESSURE:
-            cp = pressure_acceleration_ij(p_i, P.p[j], rho_i, P.V[j])
+            cp = w_pres * pressure_acceleration_ij(p_i, P.p[j], rho_i, P.V[j])
             a = axpy(cp, gradW, a)
             k_pres += cp * dot(u_i, gradW)
         if VISCOUS:
-            cv = laminar_viscosity_lo_shao_ij(P.nu, P.m[j], rho_i, P.rho[j],
-                                              -x_ji_dot_gradW(F, r2), r2, P.eta2)
+            cv = w_visc * laminar_viscosity_lo_shao_ij(P.nu, P.m[j], rho_i, P.rho[j],
+                                                       -x_ji_dot_gradW(F, r2), r2, P.eta2)
             a = axpy(cv, u_ij, a)
             k_visc += cv * dot(u_i, u_ij)
         if SPS:
             # m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W_ij   [docs/physics.md §5.2]
             t_ij = axpy(1.0, matvec(A_i, gradW), matvec(mload(P.A, j), gradW))
-            a = axpy(P.m[j], t_ij, a)
-            k_sps += P.m[j] * dot(u_i, t_ij)
+            a = axpy(w_sps * P.m[j], t_ij, a)
+            k_sps += w_sps * P.m[j] * dot(u_i, t_ij)
         return (drho, a, (e_cont, k_pres, k_visc, k_sps))
 
     @inline
@@ -131,8 +138,13 @@ def rates_body(DIM, terms, BUDGET=False):
             O.pw[i, Q_SPS] = term_power_i(m_i, k_sps, w_i, 0.0)
 
     return pair_gather(v, init, pair, finish, "sps.rates",
-                       f"DIM={DIM},terms={tuple(sorted(terms))},budget={BUDGET}",
+                       f"DIM={DIM},terms={tuple(sorted(terms))},budget={BUDGET},select={SELECT}",
                        coincident=False)
+
+
+def _rates_for(scheme, terms):
+    compiled, select = scheme.compiled(terms)
+    return rates_body(scheme.dim, compiled, scheme.budget, select)
 
 
 @lru_cache(maxsize=None)
@@ -158,13 +170,14 @@ class SPS(Scheme):
     }
     TERMS = TERMS
     BUDGET_TERMS = TERMS
+    WEIGHTED_TERMS = TERMS
     SNAPSHOT = {"nu_t": "nu_t", "S_norm": "S_norm"}
     STAGES = (
         EOS,
         Pass("stress", lambda s, terms: stress_body(s.dim), StressIn, StressOut,
              reads=("x", "u", "V"), reduce=(("nu_t_max", "max", "nu_t"),),
              source="Dalrymple & Rogers 2006; docs/physics.md §5.1-5.2"),
-        Pass("rates", lambda s, terms: rates_body(s.dim, terms, s.budget), RatesIn, RatesOut,
+        Pass("rates", lambda s, terms: _rates_for(s, terms), RatesIn, RatesOut,
              reads=("x", "u", "rho", "p", "V", "m", "A"), reduce=(("power", "sum", "pw"),),
              source="Dalrymple & Rogers 2006; Lo & Shao 2002; docs/physics.md §5.2"),
     )

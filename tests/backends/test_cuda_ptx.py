@@ -1,0 +1,140 @@
+"""Every body compiles to PTX for compute capability 9.0 with numba-cuda, with no ``call``
+instruction: every physics function, vector helper and the pair loop are inlined.
+
+No GPU is needed: numba-cuda compiles through the NVVM library of the CUDA toolkit wheels
+(``pip install -e '.[test]'`` installs them).  The bodies are collected by running every
+scheme (2D and 3D, energy budget on), simulation steps, the Shepard filter, the packing and
+the MLS gridding on a CPU backend that records what it launches; the test then checks that
+every body factory lesph made in this process was among them.  Where numba-cuda cannot
+compile (not installed), the test fails and names the reason: docs/usage.md, "PTX check".
+"""
+
+import re
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+import pytest
+
+from lesph import gather, operators
+from lesph.backends import cuda
+from lesph.backends.cpu import CpuBackend
+from lesph.domain import Box
+from lesph.mls import mls_to_grid
+from lesph.neighbours import NeighbourList
+from lesph.packing import pack
+from lesph.runconfig import resolve
+from lesph.schemes import SCHEMES
+from lesph.schemes.base import Setup
+
+ok, why = cuda.available()
+
+
+class Recording(CpuBackend):
+    """The CPU backend, remembering the Numba types of every body it launches."""
+
+    def __init__(self):
+        super().__init__(None)
+        self.seen = {}
+
+    def launch(self, body, n, P, O):
+        self.seen.setdefault(body.key, (body, nb.typeof(P), nb.typeof(O)))
+        super().launch(body, n, P, O)
+
+
+def _lattice(dim, n):
+    dx = 1.0 / n
+    g = (np.arange(n) + 0.5) * dx
+    x = np.vstack([a.ravel() for a in np.meshgrid(*([g] * dim), indexing="ij")])
+    return x + 0.2 * dx * np.random.default_rng(1).uniform(-1, 1, x.shape), dx
+
+
+@pytest.fixture(scope="module")
+def recorded(monkeypatch_module):
+    be = Recording()
+    for dim, n in ((2, 16), (3, 14)):
+        x, dx = _lattice(dim, n)
+        N = x.shape[1]
+        u = np.random.default_rng(0).normal(size=(dim, N))
+        rho, m = np.ones(N), np.full(N, dx ** dim)
+        box = Box((0.0,) * dim, (1.0,) * dim, (True,) * dim)
+        box.wrap(x)
+        nl = NeighbourList(box, 4 * dx, 0.5 * dx, be)
+        nl.build(x)
+        setup = Setup(dim, box, dx, 2 * dx, 1.0, 10.0, 0.01, 1.0)
+        for cls in SCHEMES.values():
+            s = cls({k: v.default for k, v in cls.PARAMS.items()}, setup, be)
+            s.budget = True
+            s.rhs(x, u, rho, m, nl)
+        V = m / rho
+        operators.kernel_sum(be, x, V, nl, setup.h)
+        operators.correction_matrix(be, x, V, nl, setup.h)
+        operators.renormalised_density_gradient(be, x, V, rho, nl, setup.h)
+        mls_to_grid(x, V, u[0], box, 8, 4 * dx, backend=be)
+        pack(20 if dim == 2 else 16, dim=dim, seed=1, max_iter=2, backend=be)
+    # a whole step (integrator, wrap, skin check, health, sums, enstrophy) and the filter
+    import lesph.simulation
+    monkeypatch_module.setattr(lesph.simulation, "make_backend", lambda name, threads: be)
+    for case, extra in (("taylor_green", {"L_dx": 16, "start": "lattice"}),
+                        ("taylor_green_3d", {"L_dx": 14})):
+        sim = lesph.simulation.Simulation(resolve({"case": case, "scheme": "sps",
+                                                   "sps": {"shepard_every": 1}, case: extra}))
+        sim.initialise()
+        sim.step()
+        sim.record()
+    return be.seen
+
+
+@pytest.fixture(scope="module")
+def monkeypatch_module():
+    mp = pytest.MonkeyPatch()
+    yield mp
+    mp.undo()
+
+
+def stages_in_source() -> set[str]:
+    """Every stage name a body is made with, read off the sources (each is a literal)."""
+    src = Path(gather.__file__).parent
+    pat = re.compile(r'stage="([\w.]+)"|(?:gradient_pass|kernel_sum_pass)\(DIM, finish\w*, '
+                     r'"([\w.]+)"|pair_gather\(v, init, pair, finish, "([\w.]+)"')
+    return {next(g for g in m.groups() if g) for p in src.rglob("*.py")
+            for m in pat.finditer(p.read_text())}
+
+
+def test_every_body_factory_is_covered(recorded):
+    """Every kind of body in lesph's sources, and every one made so far in this process, is
+    among those compiled below, so no body escapes the PTX check."""
+    compiled = {b.stage for b, _, _ in recorded.values()}
+    assert stages_in_source() - compiled == set()
+    assert {b.stage for b in gather.REGISTRY.values()} - compiled == {"test.printing"} & set(
+        b.stage for b in gather.REGISTRY.values())
+    assert len(compiled) >= 20
+
+
+@pytest.mark.skipif(not ok, reason=f"numba-cuda cannot compile PTX here ({why}); "
+                    "see docs/usage.md, 'PTX check'")
+def test_every_body_compiles_to_ptx_without_calls(recorded):
+    failures = {}
+    for key, (body, P, O) in recorded.items():
+        text = cuda.ptx(body, P, O, cc=(9, 0))
+        assert ".target sm_90" in text, key
+        if cuda.calls(text):
+            failures[key] = cuda.calls(text)[:3]
+    assert failures == {}
+
+
+@pytest.mark.skipif(not ok, reason=f"numba-cuda cannot compile PTX here ({why})")
+def test_call_detector_sees_a_call():
+    """The negative control: a kernel that prints calls vprintf."""
+    from collections import namedtuple
+
+    @gather.body(stage="test.printing")
+    def printing(i, P, O):
+        print(i)
+        O.y[i] = P.x[i]
+
+    In, Out = namedtuple("In", "x"), namedtuple("Out", "y")
+    a = np.zeros(3)
+    text = cuda.ptx(printing, nb.typeof(In(a)), nb.typeof(Out(a)))
+    assert any("vprintf" in c for c in cuda.calls(text))
+    gather.REGISTRY.pop(printing.key)

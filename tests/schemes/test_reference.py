@@ -1,0 +1,108 @@
+"""Every scheme against a brute-force NumPy evaluation of its equations (tests/schemes/dense.py), on
+disordered periodic sets: 400 particles in 2D, 2 744 in 3D, random velocities, densities and
+masses.  Output by output (dx/dt, du/dt, drho/dt and the closures ||D||, nu^T, nu^delta, du,
+tau) and, in 2D, term by term, to 1e-12 of the largest value.  Unlike the conservation tests,
+this catches a wrong but symmetric pair coefficient (alpha_ij, delta_ij) or closure.
+``pytest -s`` prints the worst relative error of each output.
+"""
+
+import numpy as np
+import pytest
+
+from lesph.neighbours import NeighbourList
+from lesph.schemes import SCHEMES
+from lesph.schemes.base import Setup
+from helpers import BE, disordered, periodic_box
+from schemes import dense
+
+TOL = 1e-12
+STATES = {2: (20, 11), 3: (14, 12)}          # particles per side, seed
+OVER = {"ql_delta_les": {"divergence_correction": True}}    # every term of the scheme on
+
+
+def state(dim):
+    n, seed = STATES[dim]
+    x, dx = disordered(n, dim=dim, amp=0.4, seed=seed)
+    rng = np.random.default_rng(seed + 1)
+    N = x.shape[1]
+    u = rng.normal(0.0, 0.5, (dim, N))
+    rho = 1.0 + 0.01 * rng.uniform(-1, 1, N)
+    m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
+    setup = Setup(dim=dim, box=periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0, c0=10.0,
+                  nu=2e-3, U=1.0)
+    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
+    nl.build(x)
+    return setup, nl, x, u, rho, m
+
+
+def constants(setup, params):
+    return {"h": setup.h, "dx": setup.dx, "rho0": setup.rho0, "c0": setup.c0, "nu": setup.nu,
+            "U": setup.U, "R_pst": params.get("R_pst", 0.0), "n_pst": params.get("n_pst", 4),
+            "C_S": params.get("C_S", 0.0), "C_delta": params.get("C_delta", 0.0),
+            "delta": params.get("delta", 0.0), "C_s": params.get("C_s", 0.0),
+            "C_I": params.get("C_I", 0.0)}
+
+
+def reference(name, setup, params, pairs, u, rho, m):
+    c = constants(setup, params)
+    if name == "sps":
+        return dense.sps(pairs, u, rho, m, c)
+    return dense.delta_family(pairs, u, rho, m, c, shifting=name == "ql_delta_les",
+                              corrected_psi=name != "delta_les",
+                              constant_delta=name == "delta_sph")
+
+
+def rel(a, b) -> float:
+    return float(np.abs(np.asarray(a) - b).max() / np.abs(b).max())
+
+
+@pytest.fixture(scope="module", params=[2, 3])
+def states(request):
+    st = state(request.param)
+    setup, x = st[0], st[2]
+    return request.param, st, dense.Pairs(x, setup.box.length, setup.h)
+
+
+@pytest.mark.parametrize("name", ["ql_delta_les", "delta_les", "delta_sph", "sps"])
+def test_scheme_equals_dense_reference(name, states):
+    dim, (setup, nl, x, u, rho, m), pairs = states
+    cls = SCHEMES[name]
+    params = {k: v.default for k, v in cls.PARAMS.items()} | OVER.get(name, {})
+    sch = cls(params, setup, BE)
+    ref = reference(name, setup, params, pairs, u, rho, m)
+    r = sch.rhs(x, u, rho, m, nl)
+    terms = ref["terms"]
+    errs = {"dx/dt": rel(r.dxdt, ref["dxdt"]),
+            "du/dt": rel(r.dudt, sum(v for (k, t), v in terms.items()
+                                     if k == "dudt" and t in sch.default_terms())),
+            "drho/dt": rel(r.drhodt, sum(v for (k, t), v in terms.items()
+                                         if k == "drhodt" and t in sch.default_terms()))}
+    last = sch.last
+    if name == "sps":
+        tau = np.stack([ref["tau_over_rho"][:, a, b] / rho for a in range(dim)
+                        for b in range(dim)])
+        errs |= {"|S|": rel(last["S_norm"], ref["S_norm"]), "nu_t": rel(last["nu_t"], ref["nu_t"]),
+                 "tau/rho^2": rel(last["A"], tau)}
+    elif name != "delta_sph":
+        errs |= {"||D||": rel(last["D_norm"], ref["D_norm"]),
+                 "nu^T": rel(last["nu_t"], ref["nu_t"]),
+                 "nu^delta": rel(last["nu_delta"], ref["nu_delta"])}
+        if name == "ql_delta_les":
+            errs["du"] = rel(last["du"], ref["du"])
+            clamped = np.sqrt((ref["du"] ** 2).sum(axis=0)) > 0.5 * setup.U * (1 - 1e-12)
+            assert 0 < clamped.sum() < clamped.size, "the clamp binds for some particles"
+    if name in ("ql_delta_les", "delta_sph"):
+        errs["<grad rho>^L"] = rel(last["gL"], ref["gL"])
+    if dim == 2:
+        # term by term: each term alone, against its dense contribution
+        for t in sch.TERMS:
+            rt = sch.rhs(x, u, rho, m, nl, (t,))
+            for key, got in (("dudt", rt.dudt), ("drhodt", rt.drhodt)):
+                want = terms.get((key, t))
+                if want is not None and np.abs(want).max() > 0:
+                    errs[f"{key} [{t}]"] = rel(got, want)
+                else:
+                    assert np.abs(got).max() == 0.0, (key, t)
+    print(f"\n{name} {dim}D, N = {x.shape[1]}: " + ", ".join(f"{k} {v:.1e}"
+                                                            for k, v in errs.items()))
+    assert max(errs.values()) < TOL, errs

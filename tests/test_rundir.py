@@ -1,0 +1,85 @@
+"""Run directories: restart bitwise, restart with new schedules or a new skin, refusals."""
+
+import numpy as np
+import pytest
+
+from lesph.rundir import restart, start
+from test_simulation import state_of, tg_params
+
+
+@pytest.mark.parametrize("skin", [1.0, 0.0])
+def test_restart_bitwise(tmp_path, skin):
+    # skin 1.0 dx rebuilds every few steps, so step n is not a build step and the restarted
+    # run must restore the neighbour table from the checkpointed build positions
+    n = 13
+    one = start(tg_params(time__max_steps=2 * n, numerics__neighbour_skin=skin),
+                tmp_path / "one", progress=False)
+    half = tmp_path / "half"
+    start(tg_params(time__max_steps=n, numerics__neighbour_skin=skin), half, progress=False)
+    two = restart(half, {"time.max_steps": 2 * n}, progress=False)
+    assert one.step_count == two.step_count == 2 * n
+    assert one.t == two.t
+    a, b = state_of(one), state_of(two)
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    # the restarted run continued the time series instead of starting a new one
+    assert [r[1] for r in two.series] == list(range(0, 2 * n + 1))
+    # and the energy budget (checkpointed work integrals) continued bitwise too
+    assert np.array_equal(one.work, two.work)
+    cols = one.series_columns()
+    for c in ("Q_nu", "Q_p", "E_residual"):
+        k = cols.index(c)
+        assert one.series[-1][k] == two.series[-1][k], c
+
+
+def test_restart_may_change_the_skin(tmp_path):
+    """The skin decides which pairs beyond R are listed, not the pairs used: a restart with
+    another skin continues the same solution (to round-off: the cell grid, hence the particle
+    and neighbour order, differs)."""
+    n = 13
+    one = start(tg_params(time__max_steps=2 * n, numerics__neighbour_skin=1.0),
+                tmp_path / "one", progress=False)
+    half = tmp_path / "half"
+    start(tg_params(time__max_steps=n, numerics__neighbour_skin=1.0), half, progress=False)
+    two = restart(half, {"time.max_steps": 2 * n, "numerics.neighbour_skin": 0.25},
+                  progress=False)
+    assert two.nlist.skin == 0.25 * two.setup.dx and two.step_count == 2 * n
+    a, b = state_of(one), state_of(two)
+    for k in a:
+        assert np.abs(a[k] - b[k]).max() <= 1e-12 * np.abs(a[k]).max(), k
+
+
+def test_restart_schedule_follows_new_intervals(tmp_path):
+    from lesph.config import ConfigError
+    d = tmp_path / "r"
+    start(tg_params(time__max_steps=3, output__snapshot_every=0.0), d, progress=False)
+    # from "first and last only" to every 0.01: the schedule is derived from t, not stored
+    sim = restart(d, {"time.t_end": 0.05, "time.max_steps": 0, "output.snapshot_every": 0.01},
+                  progress=False)
+    t_restart = sim.series[3][0]
+    times = [t for t, _ in sim.out.pvd.entries]
+    assert t_restart > 0.02            # the first run ended (last snapshot) after t = 0.02
+    assert [round(t, 12) for t in times if t > t_restart] == [0.03, 0.04, 0.05]
+    # and back to 0: must terminate with a last snapshot only
+    sim = restart(d, {"time.t_end": 0.07, "output.snapshot_every": 0.0}, progress=False)
+    assert sim.t == 0.07 and sim.out.pvd.entries[-1][0] == 0.07
+    with pytest.raises(ConfigError, match="time.t_end = 0.001 is not after"):
+        restart(d, {"time.t_end": 0.001}, progress=False)
+
+
+def test_restart_refuses_hand_edited_physics(tmp_path):
+    from lesph.rundir import RunDirError
+    d = tmp_path / "r"
+    start(tg_params(time__max_steps=2), d, progress=False)
+    text = (d / "params.toml").read_text().replace("Re = 100.0", "Re = 5.0")
+    (d / "params.toml").write_text(text)
+    with pytest.raises(RunDirError, match="taylor_green.Re in params.toml differs"):
+        restart(d, {"time.max_steps": 4}, progress=False)
+
+
+def test_time_series_types_survive_restart(tmp_path):
+    d = tmp_path / "r"
+    start(tg_params(time__max_steps=2), d, progress=False)
+    before = (d / "timeseries.csv").read_text()
+    restart(d, {"time.max_steps": 2}, progress=False)      # nothing to do: same file
+    assert (d / "timeseries.csv").read_text() == before
