@@ -38,7 +38,7 @@ def main():
     sims = {}
     for s in skins:
         p = resolve({"scheme": a.scheme, "taylor_green": {"cells": 8, "Re": 1e4, "L_dx": a.L_dx,
-                                      "perturb": a.perturb},
+                                      "start": "lattice", "perturb": a.perturb},
                      "numerics": {"threads": a.threads, "neighbour_skin": s}})
         sim = Simulation(p)
         sim.initialise()

@@ -22,7 +22,7 @@ def test_bench_command_writes_json(tmp_path):
     # the stage breakdown accounts for the whole step: every kernel of the scheme is timed
     st = res["stage_us_per_particle_per_step"]
     assert {"neighbours.sort_reorder", "neighbours.build", "neighbours.displacement",
-            "base.eos", "delta_sph.density_gradient", "schemes.rates", "integrators.update",
+            "base.eos", "operators.density_gradient", "schemes.rates", "integrators.update",
             "domain.wrap", "other"} <= set(st), st
     assert abs(sum(st.values()) - res["us_per_particle_step"]) < 1e-9 * res["us_per_particle_step"]
     assert all(v >= 0 for k, v in st.items() if k != "other"), st

@@ -11,6 +11,8 @@ from lesph.integrators import RK4
 from lesph.neighbours import NeighbourList
 from lesph.schemes import SCHEMES
 from lesph.schemes.base import Setup
+from schemes import dense
+from schemes.test_reference import reference
 
 ALL = ["ql_delta_les", "delta_les", "delta_sph", "sps"]
 OVER = {"ql_delta_les": {"divergence_correction": True}}     # every term of the scheme on
@@ -49,32 +51,33 @@ def scheme(name, setup, on=True):
     return sch
 
 
-def brute_power(r, u, rho, m, p):
+def brute_power(dudt, drhodt, u, rho, m, p):
     """Sum_i m_i u_i . a_i + V_i (p_i/rho_i) drho_i/dt from a term's own rates."""
-    return float((m * (u * r.dudt).sum(axis=0)).sum() + (m / rho * p / rho * r.drhodt).sum())
+    return float((m * (u * dudt).sum(axis=0)).sum() + (m / rho * p / rho * drhodt).sum())
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("name", ALL)
 def test_term_powers_equal_brute_force(name, dim):
-    """The in-loop power of every term equals sum m u.a + V p/rho drho of that term alone."""
+    """The in-loop power of every term equals sum_i m_i u_i . a_i + V_i p_i/rho_i drho_i/dt of
+    that term's rates as the brute-force NumPy reference evaluates them (tests/schemes/dense.py,
+    independent of lesph's bodies); and the budget leaves the rates themselves unchanged."""
     setup, nl, x, u, rho, m = tg_state(dim=dim, n=24 if dim == 2 else 14)
     sch = scheme(name, setup)
     r = sch.rhs(x, u, rho, m, nl)
     P = dict(zip(sch.BUDGET_TERMS, r.power))
-    plain = scheme(name, setup, on=False)
-    plain.rhs(x, u, rho, m, nl)
-    pr = plain.last["p"].copy()
+    params, _ = make(name)
+    ref = reference(name, setup, params, dense.Pairs(x, setup.box.length, setup.h), u, rho, m)
+    p = setup.c0 ** 2 * (rho - setup.rho0)
     scale = sum(abs(v) for v in P.values())
-    for t in plain.default_terms():
-        ref = brute_power(plain.rhs(x, u, rho, m, nl, (t,)), u, rho, m, pr)
+    for t in sch.default_terms():
+        want = brute_power(ref["terms"].get(("dudt", t), 0.0),
+                           ref["terms"].get(("drhodt", t), 0.0), u, rho, m, p)
         got = P[t] + (P.get("continuity_shift", 0.0) if t == "continuity" else 0.0)
-        assert abs(got - ref) <= 1e-12 * scale, (t, got, ref)
-    # the budget sums to d(E_K + E_C)/dt of the full right-hand side
-    full = brute_power(plain.rhs(x, u, rho, m, nl), u, rho, m, pr)
-    assert abs(sum(P.values()) - full) <= 1e-12 * scale
-    # and the budget mode leaves the rates themselves unchanged
+        assert abs(got - want) <= 1e-12 * scale, (t, got, want)
+    plain = scheme(name, setup, on=False)
     r0 = plain.rhs(x, u, rho, m, nl)
+    # (to round-off: with the budget sums in it the loop compiles to other instructions)
     assert np.allclose(r.dudt, r0.dudt, rtol=0, atol=1e-13 * np.abs(r0.dudt).max())
     assert np.allclose(r.drhodt, r0.drhodt, rtol=0, atol=1e-13 * np.abs(r0.drhodt).max())
 

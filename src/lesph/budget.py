@@ -1,4 +1,4 @@
-"""Energy budget: the "heats" Q_X = -int_0^t P_X dt' of the groups of terms   [spec §9.1].
+"""Energy budget: the "heats" Q_X = -int_0^t P_X dt' of the groups of terms   [docs/physics.md §7].
 
 Every scheme reports the power P of each of its BUDGET_TERMS (computed in its pair loop); the
 time loop integrates them with the RK weights.  Groups (the seed's notation, plus what the seed
@@ -14,7 +14,7 @@ does not report):
              continuity is not the dual of its pressure term
     Q_filter energy removed by a density filter outside the right-hand side (SPS Shepard)
 
-Closure [spec §9.1]: E_K + E_C + sum_X Q_X - (E_K + E_C)(0) = 0 up to the time-integration
+Closure [docs/physics.md §7]: E_K + E_C + sum_X Q_X - (E_K + E_C)(0) = 0 up to the time-integration
 error.  Units: J (J/m per unit depth in 2D), like E_K.
 """
 

@@ -134,11 +134,7 @@ def cmd_run(args) -> int:
             sim = restart(args.restart, overrides, progress=progress)
         else:
             raw, label = _raw_config(args)
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                params = resolve(raw)
-            for w in caught:
-                print(f"lesph: warning: {w.message}", file=sys.stderr)
+            params = resolve(raw)
             out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
             print(f"lesph: {params['case']} with {params['scheme']} -> {out}", file=sys.stderr)
             sim = start(params, out, progress=progress)
@@ -247,7 +243,13 @@ def cmd_report(args) -> int:
     return 0
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings (a high Mach number, a packing that did not converge) as one lesph line."""
+    print(f"lesph: warning: {message}", file=sys.stderr)
+
+
 def main(argv=None) -> int:
+    warnings.showwarning = _show_warning
     args = _parser().parse_args(argv)
     if args.command is None:
         _parser().print_help()

@@ -123,24 +123,29 @@ class Diagnostics:
     def __init__(self, backend, dim: int):
         self.backend = backend
         self.dim = dim
-        self._n = None
+        self._arrays: dict = {}
 
-    def _work(self, n):
-        if self._n != n:
+    def _work(self, kind: str, n: int):
+        """The work arrays of one diagnostic for n particles (made on first use: a run that
+        only checks its health carries no others)."""
+        a = self._arrays.get(kind)
+        if a is None or a[0].shape[-1] != n:
             be, d = self.backend, self.dim
-            self._n = n
-            self._sums = SumsOut(be.empty(n), be.empty(n), be.empty((d, n)), be.empty(n),
-                                 be.empty(n))
-            self._health = HealthOut(be.empty(n, dtype=np.int64), be.empty(n))
-            self._vort = VorticityOut(be.empty(n) if d == 2 else be.empty((d, n)), be.empty(n))
-            self._V = VolumeOut(be.empty(n))
+            vec = (d, n)
+            a = {"sums": lambda: SumsOut(be.empty(n), be.empty(n), be.empty(vec), be.empty(n),
+                                         be.empty(n)),
+                 "health": lambda: HealthOut(be.empty(n, dtype=np.int8), be.empty(n)),
+                 "vorticity": lambda: VorticityOut(be.empty(n) if d == 2 else be.empty(vec),
+                                                   be.empty(n)),
+                 "volume": lambda: VolumeOut(be.empty(n))}[kind]()
+            self._arrays[kind] = a
+        return a
 
     def summary(self, u, rho, m, rho0, c0) -> dict:
         """E_K, E_C, momentum P_x.., sum m|u|, max|u|, rho_min, rho_max."""
         be = self.backend
         n = u.shape[1]
-        self._work(n)
-        o = self._sums
+        o = self._work("sums", n)
         be.launch(sums_body(self.dim), n, SumsIn(u, rho, m, rho0, c0), o)
         out = {"E_K": float(be.sum(o.ek)), "E_C": float(be.sum(o.ec))}
         mom = be.to_host(be.sum(o.mom, axis=1))
@@ -156,8 +161,7 @@ class Diagnostics:
         non-periodic axis; (None, '') when all are healthy."""
         be = self.backend
         n = x.shape[1]
-        self._work(n)
-        o = self._health
+        o = self._work("health", n)
         lo, length, per = box.arrays()
         be.launch(health_body(self.dim), n, HealthIn(x, u, rho, rho0, band, lo, length, per), o)
         if be.max(o.flag) <= OK:
@@ -172,23 +176,23 @@ class Diagnostics:
         return int(np.flatnonzero(flag == LOST)[0]), "left the domain"
 
     def vorticity(self, x, u, V, nlist, h):
-        """omega from the renormalised velocity gradient [Headway eq. 20]: (n,) in 2D, (3, n)
+        """omega from the renormalised velocity gradient [docs/physics.md §9.1]: (n,) in 2D, (3, n)
         in 3D; units 1/s.  Also fills the enstrophy density of :meth:`enstrophy`."""
         n = x.shape[1]
-        self._work(n)
-        self.backend.launch(vorticity_body(self.dim), n,
-                            VorticityIn(*geometry(x, nlist, h), u, V), self._vort)
-        return self._vort.omega
+        o = self._work("vorticity", n)
+        self.backend.launch(vorticity_body(self.dim), n, VorticityIn(*geometry(x, nlist, h), u, V),
+                            o)
+        return o.omega
 
     def volumes(self, m, rho):
         """V_i = m_i / rho_i (a work array, overwritten by the next call)."""
         n = m.shape[0]
-        self._work(n)
-        self.backend.launch(volume_body(), n, VolumeIn(m, rho), self._V)
-        return self._V.V
+        o = self._work("volume", n)
+        self.backend.launch(volume_body(), n, VolumeIn(m, rho), o)
+        return o.V
 
     def enstrophy(self, x, u, rho, m, nlist, h) -> float:
         """Enstrophy Z = 1/2 sum_i V_i |omega_i|^2 (m^2/s^2 per unit depth in 2D); the standard
         definition, not given in the seed."""
         self.vorticity(x, u, self.volumes(m, rho), nlist, h)
-        return float(self.backend.sum(self._vort.z))
+        return float(self.backend.sum(self._arrays["vorticity"].z))

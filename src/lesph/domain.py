@@ -86,9 +86,6 @@ class Box:
         lo, length, per = self.arrays()
         _wrap_host(x, lo, length, per)
 
-    def to_dict(self) -> dict:
-        return {"lo": list(self.lo), "hi": list(self.hi), "periodic": list(self.periodic)}
-
 
 @nb.njit(cache=True)
 def _wrap_host(x, lo, length, per):

@@ -54,6 +54,17 @@ def cell_coordinate(x_a, lo_a, inv_cs_a, nc_a):
 
 
 @inline
+def stencil_cell(k, n, periodic):
+    """Cell coordinate k on an axis of n cells, taken periodically on a periodic axis; -1 if it
+    is outside a non-periodic axis."""
+    if 0 <= k < n:
+        return k
+    if not periodic:
+        return -1
+    return k % n
+
+
+@inline
 def cell_index(cx, cy, cz, nx, ny):
     """Linear cell index, x fastest (cz = 0 in 2D)."""
     return cx + nx * (cy + ny * cz)
@@ -87,24 +98,17 @@ def build_body(DIM):
         cz = coords[2, i] if DIM == 3 else 0
         zr = 1 if DIM == 3 else 0
         for oz in range(-zr, zr + 1):
-            kz = cz + oz
-            if DIM == 3:
-                if kz < 0 or kz >= nc[DIM - 1]:
-                    if per[DIM - 1] == 0:
-                        continue
-                    kz = kz % nc[DIM - 1]
+            kz = stencil_cell(cz + oz, nc[DIM - 1], per[DIM - 1]) if DIM == 3 else 0
+            if kz < 0:
+                continue
             for oy in range(-1, 2):
-                ky = cy + oy
-                if ky < 0 or ky >= nc[1]:
-                    if per[1] == 0:
-                        continue
-                    ky = ky % nc[1]
+                ky = stencil_cell(cy + oy, nc[1], per[1])
+                if ky < 0:
+                    continue
                 for ox in range(-1, 2):
-                    kx = cx + ox
-                    if kx < 0 or kx >= nc[0]:
-                        if per[0] == 0:
-                            continue
-                        kx = kx % nc[0]
+                    kx = stencil_cell(cx + ox, nc[0], per[0])
+                    if kx < 0:
+                        continue
                     c = cell_index(kx, ky, kz, nc[0], nc[1])
                     for s in range(cell_start[c], cell_start[c + 1]):
                         j = order[s]

@@ -171,8 +171,8 @@ KernelSumIn = inputs("KernelSumIn", "V", __name__)
 KernelSumOut = namedtuple("KernelSumOut", "gamma")
 CorrectionIn = inputs("CorrectionIn", "V", __name__)
 CorrectionOut = namedtuple("CorrectionOut", "B")
-GradientIn = inputs("GradientIn", "V rho", __name__)
-GradientOut = namedtuple("GradientOut", "grad")
+DensityGradientIn = inputs("DensityGradientIn", "V rho", __name__)
+DensityGradientOut = namedtuple("DensityGradientOut", "gL")
 
 
 @lru_cache(maxsize=None)
@@ -194,15 +194,17 @@ def _correction_body(DIM):
 
 
 @lru_cache(maxsize=None)
-def _gradient_body(DIM):
+def density_gradient_body(DIM):
+    """gL_i = <grad rho>^L_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j   [Headway eq. 20]
+    (inputs geometry, V, rho; output gL)."""
     v = vector_ops(DIM)
     op = sph_operators(DIM)
 
     @inline
     def finish(i, c, acc, P, O):
-        B, G, g, S = acc
-        v.store(O.grad, i, op.renormalised(op.correction_inverse(B), g))
-    return gradient_pass(DIM, finish, "operators.density_gradient", "grad", DENSITY=True)
+        B, G, grho, S = acc
+        v.store(O.gL, i, op.renormalised(op.correction_inverse(B), grho))
+    return gradient_pass(DIM, finish, "operators.density_gradient", "gL", DENSITY=True)
 
 
 def kernel_sum(backend, x, V, nlist, h):
@@ -224,7 +226,8 @@ def correction_matrix(backend, x, V, nlist, h):
 def renormalised_density_gradient(backend, x, V, rho, nlist, h):
     """<grad rho>^L (DIM, n) on the current neighbour table."""
     dim, n = x.shape
-    out = GradientOut(backend.empty((dim, n)))
-    backend.launch(_gradient_body(dim), n, GradientIn(*geometry(x, nlist, h), V, rho), out)
-    return out.grad
+    out = DensityGradientOut(backend.empty((dim, n)))
+    backend.launch(density_gradient_body(dim), n, DensityGradientIn(*geometry(x, nlist, h), V, rho),
+                   out)
+    return out.gL
 

@@ -1,4 +1,5 @@
-"""Particle packing in periodic boxes   [Colagrossi, Bouscasse, Antuono, Marrone 2012; spec §7].
+"""Particle packing in periodic boxes   [docs/physics.md §8;
+Colagrossi, Bouscasse, Antuono, Marrone 2012].
 
 From uniformly random positions, particles follow the fictitious damped dynamics
 

@@ -7,6 +7,17 @@ from .config import SECTIONS, ConfigError, check_section, merge
 from .schemes import DEFAULT_SCHEME, SCHEMES
 
 
+def _name(raw: dict, key: str, registry: dict, default: str, listing: str) -> str:
+    """raw[key] (default ``default``), checked to be a name in ``registry``."""
+    name = raw.get(key, default)
+    if not isinstance(name, str):
+        raise ConfigError(f"{key}: expected a {key} name, got {name!r}")
+    if name not in registry:
+        raise ConfigError(f"{key}: unknown {key} {name!r}; {listing}: "
+                          f"{', '.join(sorted(registry))}")
+    return name
+
+
 def resolve(raw: dict) -> dict:
     """Validated, complete parameters from a raw nested dict (file and/or --set overrides).
 
@@ -15,19 +26,10 @@ def resolve(raw: dict) -> dict:
     """
     if not isinstance(raw, dict):
         raise ConfigError("parameters must be a table")
-    case_name = raw.get("case", DEFAULT_CASE)
-    if not isinstance(case_name, str):
-        raise ConfigError(f"case: expected a case name, got {case_name!r}")
-    if case_name not in CASES:
-        raise ConfigError(f"case: unknown case {case_name!r}; built-in cases: "
-                          f"{', '.join(sorted(CASES))}")
+    case_name = _name(raw, "case", CASES, DEFAULT_CASE, "built-in cases")
     case = CASES[case_name]
-    scheme_name = raw.get("scheme", getattr(case, "DEFAULTS", {}).get("scheme", DEFAULT_SCHEME))
-    if not isinstance(scheme_name, str):
-        raise ConfigError(f"scheme: expected a scheme name, got {scheme_name!r}")
-    if scheme_name not in SCHEMES:
-        raise ConfigError(f"scheme: unknown scheme {scheme_name!r}; available: "
-                          f"{', '.join(sorted(SCHEMES))}")
+    scheme_name = _name(raw, "scheme", SCHEMES,
+                        getattr(case, "DEFAULTS", {}).get("scheme", DEFAULT_SCHEME), "available")
     scheme = SCHEMES[scheme_name]
     allowed = {"case", "scheme", case_name, scheme_name, *SECTIONS}
     for k, v in raw.items():

@@ -1,4 +1,4 @@
-"""Shell-summed spectra of gridded periodic fields   [spec §9.3].
+"""Shell-summed spectra of gridded periodic fields   [docs/physics.md §9.3].
 
 Fourier coefficients f^(n) = (1/N_g^d) sum_g f(x_g) exp(-2 pi i n.x_g / L) (numpy's FFT divided by
 the node count), integer wavenumber vectors n, shells n - 1/2 <= |n| < n + 1/2 (nearest-integer

@@ -120,6 +120,8 @@ def test_every_body_compiles_to_ptx_without_calls(recorded):
         assert ".target sm_90" in text, key
         if cuda.calls(text):
             failures[key] = cuda.calls(text)[:3]
+    print(f"\n{len(recorded)} bodies ({len({b.stage for b, _, _ in recorded.values()})} kinds) "
+          f"compiled to PTX for sm_90; with call instructions: {len(failures)}")
     assert failures == {}
 
 

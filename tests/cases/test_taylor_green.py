@@ -40,3 +40,17 @@ def test_verdict_is_the_max_u_error_against_the_exact_decay():
     line = tg.verdict(params, setup, {"t": t, "u_max": exact * (1 + err)})
     assert line.endswith("-2.10% at tU/L = 2; largest -4.60% at tU/L = 0.5"), line
     assert exact[0] == 1.0 and exact[-1] == pytest.approx(np.exp(-2 * 0.01 * (2 * np.pi) ** 2 * 2))
+
+
+@pytest.mark.slow
+def test_default_case_error_against_the_exact_decay(tmp_path):
+    """The embedded default (packed start, ql_delta_les, L/dx = 100, to tU/L = 2): the max|u|
+    error measured in validation/taylor_green/start.md is +0.05 % at tU/L = 2 and at most
+    -0.28 % over the run (bounds 0.5 % and 1 %); the lattice start loses 4.6 %."""
+    from lesph.rundir import start
+    sim = start(resolve({}), tmp_path / "run", progress=False)
+    cols = sim.series_columns()
+    series = {c: np.array([r[cols.index(c)] for r in sim.series]) for c in ("t", "u_max")}
+    p = sim.case_params
+    err = tg.umax_errors(p, sim.setup, series["t"], series["u_max"])
+    assert sim.t == 2.0 and abs(err[-1]) < 0.005 and np.abs(err).max() < 0.01, err

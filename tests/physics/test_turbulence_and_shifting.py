@@ -5,7 +5,7 @@ import math
 import pytest
 
 from lesph.physics.shifting import shifting_clamp_i, shifting_prefactor, shifting_weight_ij
-from lesph.physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity_i, strain_rate_norm_i
+from lesph.physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity, strain_rate_norm_i
 
 
 def test_strain_rate_norm():
@@ -16,7 +16,7 @@ def test_strain_rate_norm():
 
 
 def test_smagorinsky_and_harmonic_mean():
-    assert smagorinsky_viscosity_i(0.12, 0.04, 10.0) == pytest.approx((0.12 * 0.04) ** 2 * 10)
+    assert smagorinsky_viscosity(0.12, 0.04, 10.0) == pytest.approx((0.12 * 0.04) ** 2 * 10)
     assert harmonic_mean_ij(1.0, 3.0) == pytest.approx(1.5) == harmonic_mean_ij(3.0, 1.0)
     assert harmonic_mean_ij(0.0, 0.0) == 0.0 and harmonic_mean_ij(0.0, 2.0) == 0.0
 

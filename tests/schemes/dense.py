@@ -135,7 +135,7 @@ def delta_family(P, u, rho, m, c, shifting, corrected_psi, constant_delta):
 
 def sps(P, u, rho, m, c):
     """SPS of Dalrymple & Rogers 2006 with the Lo-Shao laminar viscosity (docs/physics.md §5)."""
-    dim, n, i, j = P.dim, P.n, P.i, P.j
+    dim, i, j = P.dim, P.i, P.j
     h = c["h"]
     V = m / rho
     p = c["c0"] ** 2 * (rho - c["rho0"])

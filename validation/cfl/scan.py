@@ -1,4 +1,4 @@
-"""Largest stable time step of RK4 for the LES schemes   [issue 3, spec §2.6].
+"""Largest stable time step of RK4 for the LES schemes   [docs/physics.md §6.3].
 
 Runs the decaying-turbulence case (8x8 Taylor-Green array on packed particles) at a coarse
 resolution for a range of acoustic CFL numbers C_a (dt = C_a h/(c0 + U_max)) and, for the

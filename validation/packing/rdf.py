@@ -19,10 +19,11 @@ HERE = Path(__file__).resolve().parent
 
 
 def rdf(x, L, r_max, nbins):
+    from lesph.backends import make
     from lesph.domain import Box
     from lesph.neighbours import NeighbourList
     box = Box((0.0, 0.0), (L, L), (True, True))
-    nl = NeighbourList(box, r_max, 0.0)
+    nl = NeighbourList(box, r_max, 0.0, make("cpu", None))
     nl.build(x)
     n = x.shape[1]
     d = []

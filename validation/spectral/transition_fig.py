@@ -61,7 +61,7 @@ def main(argv=None):
             ax[1].semilogx(e, t, "s", ms=8, mfc="none", label=f"spectral {N}²")
     lines += ["| SPH run | t_tr U/L | equivalent ε* |", "|---|---|---|"]
     for i, r in enumerate(runs):
-        ts, fs = report.outside_tg(r)
+        ts, fs = report.metrics.outside_tg(r)
         t_tr = report.transition_time(ts, fs)
         c = f"C{i}"
         ax[0].semilogy(ts, np.maximum(fs, 1e-12), "o-", color=c, ms=3, lw=1, label=r.label)

@@ -30,9 +30,9 @@ HERE = Path(__file__).resolve().parent
 def run(scheme: str, res: int, t_end: float, Re: float, work: Path,
         threads: int = 0) -> tuple[dict, float]:
     from lesph.runconfig import resolve
-    from lesph.simulation import start
+    from lesph.rundir import start
     params = resolve({"case": "taylor_green", "scheme": scheme,
-                      "taylor_green": {"cells": 2, "Re": Re, "L_dx": res},
+                      "taylor_green": {"cells": 2, "Re": Re, "L_dx": res, "start": "lattice"},
                       "time": {"t_end": t_end},
                       "output": {"snapshot_every": 0.5, "checkpoint_every": 0.0},
                       "numerics": {"threads": threads}})

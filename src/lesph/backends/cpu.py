@@ -57,7 +57,6 @@ class _KeyedCache(FunctionCache):
 
     def __init__(self, py_func, key: str):
         super().__init__(py_func)
-        self._lesph_key = key
         self._digest = hashlib.sha256(key.encode()).hexdigest()
         self._cache_file = IndexDataCacheFile(
             cache_path=self._cache_path,

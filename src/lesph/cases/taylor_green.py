@@ -10,8 +10,8 @@ an exact solution of the incompressible Navier-Stokes equations for any Re = U L
 max|u| = U F(t) is the reference every run is measured against (:func:`verdict`).
 Particles start on a Cartesian lattice (optionally perturbed) or on packed positions
 (:mod:`lesph.packing`, cached per (L/dx, seed)); c0 = U / Ma, m_i = rho_i(0) L^2 / N.
-Expected run time of the default (n = 2, Re = 100, L/dx = 100, tU/L = 2, ql_delta_les): about
-half a minute on 2 cores, plus the packing of a new L/dx (cached on disk afterwards).
+Expected run time of the default (n = 2, Re = 100, L/dx = 100, tU/L = 2, ql_delta_les, packed):
+20 s on 2 cores, 49 s the first time (kernels compiled, particles packed; both cached on disk).
 """
 
 from __future__ import annotations
@@ -122,8 +122,12 @@ def lattice(L_dx: int, dx: float, dim: int = 2) -> np.ndarray:
 def particles(params: dict, setup: Setup) -> Particles:
     n, L = params["L_dx"], params["L"]
     if params["start"] == "packed":
-        from ..packing import packed_positions
-        x, _ = packed_positions(n, dim=2, L=L, seed=params["seed"])
+        from ..packing import TOL, packed_positions
+        x, report = packed_positions(n, dim=2, L=L, seed=params["seed"])
+        if not report["converged"]:
+            warnings.warn(f"the packing of L/dx = {n} (seed {params['seed']}) stopped after "
+                          f"{report['iterations']:.0f} iterations at the residual "
+                          f"{report['residual']:.2g} (target {TOL:g})", stacklevel=2)
     else:
         x = lattice(n, setup.dx)
         if params["perturb"] > 0:

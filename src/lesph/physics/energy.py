@@ -1,11 +1,11 @@
-"""Energy budget: the power each term of the right-hand side puts into E_K + E_C   [spec §9.1]."""
+"""Energy budget: the power each term of the right-hand side puts into E_K + E_C   [docs/physics.md §7]."""
 
 from ._jit import physics
 
 
 @physics
 def term_power_i(m_i, u_dot_a_i, Vp_over_rho_i, drho_i):
-    """Power of a term on particle i in d(E_K + E_C)/dt   [spec §9.1]
+    """Power of a term on particle i in d(E_K + E_C)/dt   [docs/physics.md §7]
 
         P_i = m_i u_i . a_i + V_i (p_i / rho_i) (d rho_i/dt),
 

@@ -11,7 +11,7 @@ def monaghan_gingold_K(dim: int) -> float:
 
 @physics
 def pressure_acceleration_ij(p_i, p_j, rho_i, V_j):
-    """-(p_j + p_i)/rho_i V_j: symmetric SPH pressure gradient, -grad p / rho   [Headway eq. 18].
+    """-(p_j + p_i)/rho_i V_j: symmetric SPH pressure gradient, -grad p / rho   [docs/physics.md §2.1; Headway eq. 18].
 
     Contribution to du_i/dt is c_ij grad_i W_ij.  The sum p_j + p_i (not p_j - p_i) makes
     m_i c_ij grad_i W_ij antisymmetric in (i, j), so total momentum is conserved exactly.
@@ -22,13 +22,14 @@ def pressure_acceleration_ij(p_i, p_j, rho_i, V_j):
 
 @physics
 def pi_ij(u_ji_dot_x_ji, r2):
-    """pi_ij = u_ji . x_ji / |x_ji|^2   [Headway eq. 18; Monaghan-Gingold]. Units: 1/s."""
+    """pi_ij = u_ji . x_ji / |x_ji|^2   [docs/physics.md §2.1; Headway eq. 18]. Units: 1/s."""
     return u_ji_dot_x_ji / r2
 
 
 @physics
 def viscous_acceleration_ij(alpha_ij, pi, rho0, rho_i, K, V_j):
-    """(rho0/rho_i) K alpha_ij pi_ij V_j: Monaghan-Gingold viscous term   [Headway eq. 18].
+    """(rho0/rho_i) K alpha_ij pi_ij V_j: Monaghan-Gingold viscous term   [docs/physics.md §2.1;
+    Headway eq. 18].
 
     K = 2(d + 2) makes K sum_j alpha pi_ij grad_i W_ij V_j approximate
     alpha (Laplacian u + 2 grad div u) [Colagrossi et al. 2011].  alpha_ij is a kinematic
@@ -41,7 +42,8 @@ def viscous_acceleration_ij(alpha_ij, pi, rho0, rho_i, K, V_j):
 
 @physics
 def shifting_momentum_ij(rho0, rho_i, du_i_dot_gradW, du_j_dot_gradW, V_j):
-    """Coefficients (c_j, c_i) of the pair term of div(u (x) du)   [Headway eq. 18]
+    """Coefficients (c_j, c_i) of the pair term of div(u (x) du)   [docs/physics.md §2.1;
+    Headway eq. 18]
 
         (rho0/rho_i) [u_j (du_j . grad_i W_ij) + u_i (du_i . grad_i W_ij)] V_j
             = c_j u_j + c_i u_i.
@@ -55,6 +57,6 @@ def shifting_momentum_ij(rho0, rho_i, du_i_dot_gradW, du_j_dot_gradW, V_j):
 @physics
 def shifting_divergence_correction_ij(rho0, rho_i, du_ji_dot_gradW, V_j):
     """Coefficient c of u_i in the optional term T_i = -(rho0/rho_i) u_i sum_j
-    (du_j - du_i) . grad_i W_ij V_j, i.e. -u div(du) of the continuous eq. (9)   [spec §2.4a].
+    (du_j - du_i) . grad_i W_ij V_j, i.e. -u div(du) of the continuous eq. (9)   [docs/physics.md §2.5].
     Not a pair-antisymmetric term: it does not conserve momentum exactly.  Units: 1/s."""
     return -rho0 / rho_i * du_ji_dot_gradW * V_j

@@ -17,8 +17,9 @@ def strain_rate_norm_i(D):
 
 
 @physics
-def smagorinsky_viscosity_i(C, ell, D_norm):
-    """nu = (C ell)^2 ||D||: the eddy viscosity of every closure in lesph   [docs/physics.md §2.3]:
+def smagorinsky_viscosity(C, ell, D_norm):
+    """nu = (C ell)^2 ||D||: the eddy viscosity of every closure in lesph   [docs/physics.md §2.3],
+    of a particle (||D_i||) or of a pair (the harmonic mean of ||D||_i, ||D||_j, §2.1):
     nu^T with (C_S, ell = R) [Headway eq. 16], nu^delta with (C_delta, ell = R) [Headway eq. 21],
     and the SPS nu_t with (C_s, Delta) [Dalrymple & Rogers 2006].  Units: m^2/s."""
     return (C * ell) * (C * ell) * D_norm

@@ -17,39 +17,20 @@ One right-hand side is three passes (STAGES below):
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 from ..config import Param
-from ..gather import inline, inputs
-from ..operators import gradient_pass, sph_operators
+from ..operators import DensityGradientIn, density_gradient_body
 from ..physics.density_diffusion import delta_sph_coefficient
 from ..physics.momentum import monaghan_gingold_K
-from ..vec import vector_ops
 from .base import EOS, Scheme
 from . import rates
 from .rates import rates_inputs
 from .stages import POWER, SCALAR, VECTOR, Pass, outputs
 
-DensityGradientIn = inputs("DensityGradientIn", "V rho", __name__)
+# the density gradient of lesph.operators, with the output kinds of a stage
 DensityGradientOut = outputs("DensityGradientOut", __name__, gL=VECTOR)
 RatesIn = rates_inputs("RatesIn", "u rho p V gL delta_ij rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 TERMS = ("continuity", "diffusion", "pressure", "viscous")
-
-
-@lru_cache(maxsize=None)
-def density_gradient_body(DIM):
-    """<grad rho>^L_i   [Headway eq. 20]."""
-    v = vector_ops(DIM)
-    op = sph_operators(DIM)
-
-    @inline
-    def finish(i, c, acc, P, O):
-        B, G, grho, S = acc
-        v.store(O.gL, i, op.renormalised(op.correction_inverse(B), grho))
-
-    return gradient_pass(DIM, finish, "delta_sph.density_gradient", "gL", CORRECTED=True,
-                         DENSITY=True)
 
 
 class DeltaSPH(Scheme):

@@ -26,7 +26,7 @@ from ..operators import gradient_pass, sph_operators
 from ..physics.momentum import monaghan_gingold_K
 from ..physics.shifting import shifting_clamp_i, shifting_prefactor
 from ..physics.timestep import dt_viscous
-from ..physics.turbulence import smagorinsky_viscosity_i, strain_rate_norm_i
+from ..physics.turbulence import smagorinsky_viscosity, strain_rate_norm_i
 from ..vec import vector_ops
 from .base import Scheme
 
@@ -46,8 +46,8 @@ def closures_body(DIM, SHIFTING, RENORMALISED_PSI, N_PST=4):
         L_i = op.correction_inverse(B)
         D_norm = strain_rate_norm_i(v.sym(op.renormalised_vector(G, L_i)))
         O.D_norm[i] = D_norm
-        O.nu_t[i] = smagorinsky_viscosity_i(P.C_S, P.ell, D_norm)
-        O.nu_delta[i] = smagorinsky_viscosity_i(P.C_delta, P.ell, D_norm)
+        O.nu_t[i] = smagorinsky_viscosity(P.C_S, P.ell, D_norm)
+        O.nu_delta[i] = smagorinsky_viscosity(P.C_delta, P.ell, D_norm)
         if RENORMALISED_PSI:
             store(O.gL, i, op.renormalised(L_i, grho))
         if SHIFTING:

@@ -37,7 +37,7 @@ from ..physics.density_diffusion import density_diffusion_ij, psi_dot_gradW_ij
 from ..physics.energy import term_power_i
 from ..physics.momentum import (pi_ij, pressure_acceleration_ij, shifting_divergence_correction_ij,
                                 shifting_momentum_ij, viscous_acceleration_ij)
-from ..physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity_i
+from ..physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity
 from ..vec import vector_ops
 
 TERMS = ("continuity", "shifting_flux", "diffusion", "pressure", "viscous", "turbulent",
@@ -130,7 +130,7 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
             psi = psi_dot_gradW_ij(rho_i, P.rho[j], dot(gL_i, x_ji), dot(gL_j, x_ji), r2,
                                    x_ji_dot_gradW(F, r2))
             delta_ij = P.delta_ij if CONSTANT_DELTA else \
-                smagorinsky_viscosity_i(P.C_delta, P.ell, D_ij)
+                smagorinsky_viscosity(P.C_delta, P.ell, D_ij)
             d = w_diff * density_diffusion_ij(delta_ij, psi, V_j)
             drho += d
             e_diff += d
@@ -140,7 +140,7 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
             cg += cp
             k_pres += cp * ug
         if VISCOUS or TURBULENT:
-            nu_t_ij = w_turb * smagorinsky_viscosity_i(P.C_S, P.ell, D_ij) if TURBULENT else 0.0
+            nu_t_ij = w_turb * smagorinsky_viscosity(P.C_S, P.ell, D_ij) if TURBULENT else 0.0
             nu_ij = w_visc * P.nu if VISCOUS else 0.0
             a_ij = nu_ij + nu_t_ij
             pi = pi_ij(dot(u_ji, x_ji), r2)

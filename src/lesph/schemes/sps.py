@@ -33,7 +33,7 @@ from ..physics.energy import term_power_i
 from ..physics.momentum import pressure_acceleration_ij
 from ..physics.sps import (laminar_viscosity_lo_shao_ij, mass_flux_continuity_ij,
                            shepard_density_i, sps_stress_component_i)
-from ..physics.turbulence import smagorinsky_viscosity_i, strain_rate_norm_i
+from ..physics.turbulence import smagorinsky_viscosity, strain_rate_norm_i
 from ..vec import vector_ops
 from .base import EOS, Scheme
 from .stages import MATRIX, POWER, SCALAR, VECTOR, Pass, outputs
@@ -60,7 +60,7 @@ def stress_body(DIM):
         B, G, grho, Sh = acc
         S = v.sym(G)
         S_norm = strain_rate_norm_i(S)
-        nu_t = smagorinsky_viscosity_i(P.C_s, P.Delta, S_norm)
+        nu_t = smagorinsky_viscosity(P.C_s, P.Delta, S_norm)
         tr = v.trace(S)
         inv_rho = 1.0 / P.rho[i]
         for a in range(DIM):
