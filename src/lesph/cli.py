@@ -131,13 +131,13 @@ def cmd_run(args) -> int:
             if args.case or args.out:
                 return _fail("--restart takes no CASE or --out: the run directory has both")
             overrides = dict(parse_override(s) for s in args.set)
-            sim = restart(args.restart, overrides, progress=progress)
+            sim = restart(args.restart, overrides, progress=progress, warm=True)
         else:
             raw, label = _raw_config(args)
             params = resolve(raw)
             out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
             print(f"lesph: {params['case']} with {params['scheme']} -> {out}", file=sys.stderr)
-            sim = start(params, out, progress=progress)
+            sim = start(params, out, progress=progress, warm=True)
     except (ConfigError, RunDirError, CheckpointError) as e:
         return _fail(str(e))
     except BlowUp as e:

@@ -210,9 +210,13 @@ def changed_keys(old: dict, new: dict, prefix: str = "") -> list[str]:
     return out
 
 
-def start(params: dict, run_dir, progress=True):
-    """Create a run directory, initialise and run; returns the Simulation."""
+def start(params: dict, run_dir, progress=True, warm=False):
+    """Create a run directory, initialise and run; returns the Simulation.  ``warm``: compile
+    the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does."""
     from .simulation import Simulation
+    if warm:
+        from .warm import ensure
+        ensure(params)
     sim = Simulation(params, run_dir)
     sim.out.create(params)
     sim.initialise()
@@ -220,8 +224,9 @@ def start(params: dict, run_dir, progress=True):
     return sim
 
 
-def restart(run_dir, overrides: dict | None = None, progress=True):
-    """Continue the run in ``run_dir`` from its last readable checkpoint."""
+def restart(run_dir, overrides: dict | None = None, progress=True, warm=False):
+    """Continue the run in ``run_dir`` from its last readable checkpoint (``warm`` as for
+    :func:`start`)."""
     from .config import load_toml, set_dotted
     from .runconfig import resolve
     from .simulation import Simulation
@@ -237,6 +242,9 @@ def restart(run_dir, overrides: dict | None = None, progress=True):
             raise ConfigError(f"{k}: cannot be changed on restart (only {OVERRIDABLE_TEXT} can)")
         set_dotted(raw, k, v)
     params = resolve(raw)
+    if warm:
+        from .warm import ensure
+        ensure(params)
     sim = Simulation(params, d)
     out = sim.out
     cks = out.checkpoint_paths() if (d / "checkpoints").is_dir() else []

@@ -90,6 +90,11 @@ class _KeyedCache(FunctionCache):
             pass
 
 
+def cache_dir() -> Path:
+    """The directory of the launchers' disk cache (beside this file, or NUMBA_CACHE_DIR)."""
+    return Path(_KeyedCache(cache_dir, "")._cache_path)
+
+
 @lru_cache(maxsize=None)
 def launcher(body):
     """Parallel loop ``for i in prange(n): body(i, P, O)``, compiled once per body and cached

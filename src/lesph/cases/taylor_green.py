@@ -11,7 +11,7 @@ max|u| = U F(t) is the reference every run is measured against (:func:`verdict`)
 Particles start on a Cartesian lattice (optionally perturbed) or on packed positions
 (:mod:`lesph.packing`, cached per (L/dx, seed)); c0 = U / Ma, m_i = rho_i(0) L^2 / N.
 Expected run time of the default (n = 2, Re = 100, L/dx = 100, tU/L = 2, ql_delta_les, packed):
-20 s on 2 cores, 49 s the first time (kernels compiled, particles packed; both cached on disk).
+21 s on 2 cores, 45 s the first time (kernels compiled, particles packed; both cached on disk).
 """
 
 from __future__ import annotations
@@ -57,16 +57,21 @@ DEFAULTS = {
 MACH_LIMIT = 0.1
 
 
+def min_resolution(skin: float) -> int:
+    """The smallest L/dx whose periodic box holds three neighbour cells of side R + skin (skin
+    in units of dx)."""
+    return int(math.floor(3 * (kernel_radius(smoothing_length(1.0)) + skin))) + 1
+
+
 def check(params: dict, run: dict, name: str = NAME) -> None:
     """Cross-parameter checks (single values are checked by their Param); ``run`` is the whole
     resolved parameter set; ``name`` is the section named in messages."""
     if params["cells"] % 2:
         raise ConfigError(f"{name}.cells: must be even for a periodic field, got {params['cells']}")
     skin = run["numerics"]["neighbour_skin"]
-    # the periodic box must hold three neighbour cells of side R + skin (in units of dx)
-    R_dx = kernel_radius(smoothing_length(1.0))
-    min_res = int(math.floor(3 * (R_dx + skin))) + 1
+    min_res = min_resolution(skin)
     if params["L_dx"] < min_res:
+        R_dx = kernel_radius(smoothing_length(1.0))
         raise ConfigError(f"{name}.L_dx: must be >= {min_res} with numerics.neighbour_skin = "
                           f"{skin:g} (the periodic box must hold three cells of R + skin = "
                           f"{R_dx + skin:g} dx), got {params['L_dx']}")

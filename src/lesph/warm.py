@@ -1,0 +1,92 @@
+"""Compile a run's kernels in a child process, so that the run executes cached code only.
+
+The process in which Numba compiles a parallel kernel runs another copy of its machine code
+than the one Numba caches (docs/numerics.md, "Reproducibility"): the two copies group the
+vectorised sums differently, so a run that compiles its kernels rounds differently from every
+run that loads them, and a checkpoint it writes is not continued bitwise by a restart.
+``lesph run`` therefore first runs one step of its own configuration at the smallest
+resolution in a child process (``python -m lesph.warm``, the parameters on stdin), which
+compiles and caches every kernel the run needs; the run itself then loads them all. A marker
+file per configuration, source version and Numba version, beside the kernel cache, skips the
+child once it has run. Where the child fails (or the cache cannot be written) the run simply
+compiles its kernels itself.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+# the child's bound: a cold compile of a 3D scheme with the budget takes about a minute
+TIMEOUT_S = 900
+
+
+def configuration(params: dict) -> dict:
+    """The parameters that decide which kernels a run compiles: the case (its dimension), the
+    scheme with its parameters (compile-time options, the default terms), the energy budget
+    and the Shepard filter; values such as Re or the resolution only enter at run time."""
+    scheme = params["scheme"]
+    return {"case": params["case"], "scheme": scheme, scheme: params[scheme],
+            "energy_budget": params["numerics"]["energy_budget"]}
+
+
+def small(params: dict) -> dict:
+    """The same configuration at the smallest resolution the case allows, for one step on one
+    thread, with the Shepard filter (if any) at every step."""
+    from .cases import taylor_green
+    p = json.loads(json.dumps(params))
+    case = p[p["case"]]
+    if "L_dx" in case:
+        # 16: also what the packing (its own skin of 1 dx) needs for three cells
+        case["L_dx"] = max(16, taylor_green.min_resolution(p["numerics"]["neighbour_skin"]))
+    p["time"].update(max_steps=1)
+    p["numerics"]["threads"] = 1
+    if p["scheme"] == "sps" and p["sps"]["shepard_every"] > 0:
+        p["sps"]["shepard_every"] = 1
+    return p
+
+
+def marker(params: dict) -> Path:
+    """The marker file of a configuration, in the directory of the kernel cache."""
+    import numba
+
+    from .backends.cpu import SOURCE_HASH, cache_dir
+    key = json.dumps([configuration(params), SOURCE_HASH, numba.__version__], sort_keys=True)
+    return cache_dir() / f"lesph-warm-{hashlib.sha256(key.encode()).hexdigest()[:24]}"
+
+
+def ensure(params: dict) -> None:
+    """Compile the kernels of ``params`` in a child process unless that was done already."""
+    m = marker(params)
+    if m.exists():
+        return
+    print("lesph: compiling the kernels of this configuration (once; they are cached)",
+          file=sys.stderr, flush=True)
+    try:
+        r = subprocess.run([sys.executable, "-m", "lesph.warm"], input=json.dumps(params),
+                           capture_output=True, text=True, timeout=TIMEOUT_S)
+    except (OSError, subprocess.SubprocessError):
+        return
+    if r.returncode == 0:
+        try:
+            m.parent.mkdir(parents=True, exist_ok=True)
+            m.touch()
+        except OSError:
+            pass
+
+
+def main() -> int:
+    from .simulation import Simulation
+    sim = Simulation(small(json.loads(sys.stdin.read())))
+    sim.initialise()
+    sim.step()
+    sim.record()
+    sim.fields()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
