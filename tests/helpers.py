@@ -39,3 +39,21 @@ def temp_files(directory: Path) -> list[str]:
 
 def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def random_state(dim, n, seed, box=None, amp=0.45, u_scale=1.0, nu=0.01):
+    """A disordered periodic set with random velocities, densities and masses, its Setup and a
+    neighbour table: (setup, nlist, x, u, rho, m)."""
+    from lesph.neighbours import NeighbourList
+    from lesph.schemes.base import Setup
+    x, dx = disordered(n, dim=dim, amp=amp, seed=seed)
+    rng = np.random.default_rng(seed + 100)
+    N = x.shape[1]
+    u = rng.normal(0, u_scale, (dim, N))
+    rho = 1.0 + 0.01 * rng.uniform(-1, 1, N)
+    m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
+    setup = Setup(dim=dim, box=box or periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0,
+                  c0=10.0, nu=nu, U=1.0)
+    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
+    nl.build(x)
+    return setup, nl, x, u, rho, m

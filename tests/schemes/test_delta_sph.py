@@ -3,24 +3,8 @@
 import numpy as np
 import pytest
 
-from lesph.neighbours import NeighbourList
-from lesph.schemes.base import Setup
 from lesph.schemes.delta_sph import DeltaSPH
-from helpers import BE, disordered, periodic_box
-
-
-def random_state(dim, n, seed):
-    x, dx = disordered(n, dim=dim, amp=0.45, seed=seed)
-    rng = np.random.default_rng(seed + 100)
-    N = x.shape[1]
-    u = rng.normal(0, 1, (dim, N))
-    rho = 1.0 + 0.01 * rng.uniform(-1, 1, N)
-    m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
-    setup = Setup(dim=dim, box=periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0, c0=10.0,
-                  nu=0.01, U=1.0)
-    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
-    nl.build(x)
-    return setup, nl, x, u, rho, m
+from helpers import BE, random_state
 
 
 CASES = [(2, 24, 0), (2, 24, 1), (2, 24, 2), (3, 14, 0)]

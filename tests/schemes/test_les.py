@@ -9,27 +9,13 @@ from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.delta_les import DeltaLES
 from lesph.schemes.ql_delta_les import QLDeltaLES
-from helpers import BE, disordered, lattice, periodic_box
+from helpers import BE, lattice, periodic_box, random_state
 
 
 def defaults(cls, **over):
     p = {k: v.default for k, v in cls.PARAMS.items()}
     p.update(over)
     return p
-
-
-def random_state(dim, n, seed, box=None):
-    x, dx = disordered(n, dim=dim, amp=0.45, seed=seed)
-    rng = np.random.default_rng(seed + 100)
-    N = x.shape[1]
-    u = rng.normal(0, 1, (dim, N))
-    rho = 1.0 + 0.01 * rng.uniform(-1, 1, N)
-    m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
-    setup = Setup(dim=dim, box=box or periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0,
-                  c0=10.0, nu=0.01, U=1.0)
-    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
-    nl.build(x)
-    return setup, nl, x, u, rho, m
 
 
 STATES = [(2, 24, 0), (2, 24, 1), (3, 14, 0)]

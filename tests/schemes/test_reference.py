@@ -9,10 +9,8 @@ this catches a wrong but symmetric pair coefficient (alpha_ij, delta_ij) or clos
 import numpy as np
 import pytest
 
-from lesph.neighbours import NeighbourList
 from lesph.schemes import SCHEMES
-from lesph.schemes.base import Setup
-from helpers import BE, disordered, periodic_box
+from helpers import BE, random_state
 from schemes import dense
 
 TOL = 1e-12
@@ -22,17 +20,7 @@ OVER = {"ql_delta_les": {"divergence_correction": True}}    # every term of the 
 
 def state(dim):
     n, seed = STATES[dim]
-    x, dx = disordered(n, dim=dim, amp=0.4, seed=seed)
-    rng = np.random.default_rng(seed + 1)
-    N = x.shape[1]
-    u = rng.normal(0.0, 0.5, (dim, N))
-    rho = 1.0 + 0.01 * rng.uniform(-1, 1, N)
-    m = rho * dx ** dim * rng.uniform(0.9, 1.1, N)
-    setup = Setup(dim=dim, box=periodic_box(dim=dim), dx=dx, h=2 * dx, rho0=1.0, c0=10.0,
-                  nu=2e-3, U=1.0)
-    nl = NeighbourList(setup.box, 4 * dx, 0.5 * dx, BE)
-    nl.build(x)
-    return setup, nl, x, u, rho, m
+    return random_state(dim, n, seed, amp=0.4, u_scale=0.5, nu=2e-3)
 
 
 def constants(setup, params):

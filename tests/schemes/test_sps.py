@@ -10,7 +10,7 @@ from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.sps import SPS
 from helpers import BE, lattice
-from schemes.test_les import random_state
+from helpers import random_state
 
 PARAMS = {k: v.default for k, v in SPS.PARAMS.items()}
 

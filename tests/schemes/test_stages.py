@@ -10,7 +10,7 @@ from lesph.halo import Halo
 from lesph.operators import geometry
 from lesph.schemes import SCHEMES
 from lesph.schemes.stages import POWER, SCALAR, Pass, allocate, check_stages, outputs
-from schemes.test_les import random_state
+from helpers import random_state
 from helpers import BE
 
 In = inputs("In", "u V", __name__)
