@@ -52,7 +52,7 @@ class Simulation:
         self.setup = self.case.setup(self.case_params)
         num = params["numerics"]
         self.backend = make_backend(num["backend"], num["threads"])
-        self.threads = self.backend.set_threads(num["threads"])
+        self.threads = self.backend.threads
         self.halo = Halo()
         self.scheme = SCHEMES[params["scheme"]](params[params["scheme"]], self.setup,
                                                 self.backend, self.halo)

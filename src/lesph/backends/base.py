@@ -23,6 +23,8 @@ class Backend(ABC):
 
     name = ""
 
+    threads = 1
+
     def __init__(self):
         # wall seconds per stage (Body.stage), accumulated by launch: the per-stage breakdown of
         # ``lesph bench``; a backend with asynchronous launches must time with its own events
