@@ -32,29 +32,19 @@ def test_atomic_write_uses_hidden_temp_then_replaces(tmp_path):
     assert temp_files(tmp_path) == []
 
 
-def test_atomic_write_exception_keeps_old_file_and_removes_temp(tmp_path):
+class Boom(RuntimeError):
+    pass
+
+
+# Ctrl-C is a BaseException, not an Exception: it must clean up as well.
+@pytest.mark.parametrize("error", [Boom, KeyboardInterrupt])
+def test_atomic_write_error_keeps_old_file_and_removes_temp(tmp_path, error):
     target = tmp_path / "out.bin"
     target.write_bytes(b"old")
-
-    class Boom(RuntimeError):
-        pass
-
-    with pytest.raises(Boom):
+    with pytest.raises(error):
         with lio.atomic_write(target) as f:
             f.write(b"half written")
-            raise Boom
-    assert target.read_bytes() == b"old"
-    assert temp_files(tmp_path) == []
-
-
-def test_atomic_write_keyboard_interrupt_cleans_up(tmp_path):
-    # Ctrl-C is a BaseException, not an Exception: it must still clean up.
-    target = tmp_path / "out.bin"
-    target.write_bytes(b"old")
-    with pytest.raises(KeyboardInterrupt):
-        with lio.atomic_write(target) as f:
-            f.write(b"partial")
-            raise KeyboardInterrupt
+            raise error
     assert target.read_bytes() == b"old"
     assert temp_files(tmp_path) == []
 
