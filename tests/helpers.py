@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from lesph.backends import make
+from lesph.cases import taylor_green
 from lesph.domain import Box
 
 # the CPU backend of the tests (keeps the process's thread count)
@@ -13,10 +14,14 @@ BE = make("cpu", None)
 
 
 def lattice(n, L=1.0, dim=2):
+    """The cell-centred lattice of n^dim particles in [0, L)^dim and its spacing."""
     dx = L / n
-    g = (np.arange(n) + 0.5) * dx
-    grids = np.meshgrid(*([g] * dim), indexing="ij")
-    return np.vstack([a.ravel() for a in grids]), dx
+    return taylor_green.lattice(n, dx, dim), dx
+
+
+def defaults(cls, **over):
+    """A scheme's default parameters, with ``over`` replacing some."""
+    return {k: v.default for k, v in cls.PARAMS.items()} | over
 
 
 def periodic_box(L=1.0, dim=2):

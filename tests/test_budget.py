@@ -4,7 +4,7 @@ dissipation signs, and closure of E_K + E_C + sum Q at the order of RK4."""
 import numpy as np
 import pytest
 
-from helpers import BE, disordered, periodic_box
+from helpers import BE, defaults, disordered, periodic_box
 from lesph import budget
 from lesph.diagnostics import Diagnostics
 from lesph.integrators import RK4
@@ -12,18 +12,14 @@ from lesph.neighbours import NeighbourList
 from lesph.schemes import SCHEMES
 from lesph.schemes.base import Setup
 from schemes import dense
-from schemes.test_reference import reference
+from schemes.test_reference import OVER, reference
 
 ALL = ["ql_delta_les", "delta_les", "delta_sph", "sps"]
-OVER = {"ql_delta_les": {"divergence_correction": True}}     # every term of the scheme on
 
 
-def make(name, budget_on=True, **over):
+def make(name, **over):
     cls = SCHEMES[name]
-    p = {k: v.default for k, v in cls.PARAMS.items()}
-    p.update(OVER.get(name, {}))
-    p.update(over)
-    return p, cls
+    return defaults(cls, **(OVER.get(name, {}) | over)), cls
 
 
 def tg_state(dim=2, n=24, seed=0, amp=0.3):

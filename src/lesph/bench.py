@@ -38,7 +38,6 @@ PERTURB = 0.3
 
 
 CASES = {2: "taylor_green", 3: "taylor_green_3d"}
-NEIGHBOUR_STAGES = ("neighbours.build", "neighbours.displacement")
 WARM_L_DX = {2: 24, 3: 16}        # the smallest case that compiles every kernel
 
 
@@ -92,7 +91,7 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
             for k in sorted(per_step[0]["stages"])}
     # the table build and skin-check kernels run inside the neighbour timer: list them once,
     # as their own stages
-    in_nbr = sum(kern.get(k, 0.0) for k in NEIGHBOUR_STAGES)
+    in_nbr = sum(v for k, v in kern.items() if k.startswith("neighbours."))
     stages = {"neighbours.sort_reorder": t_nbr * us - in_nbr} | kern
     stages["other"] = t_step * us - sum(stages.values())
     peak = _peak_bytes() - base

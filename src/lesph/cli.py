@@ -122,7 +122,7 @@ def cmd_run(args) -> int:
     from .config import ConfigError, parse_override
     from .io import CheckpointError
     from .runconfig import resolve
-    from .rundir import RunDirError, restart, start
+    from .rundir import RunDir, RunDirError, restart, start
     from .simulation import BlowUp
     progress = not args.quiet
     try:
@@ -142,7 +142,7 @@ def cmd_run(args) -> int:
         return _fail(str(e))
     except BlowUp as e:
         run_dir = Path(args.restart or out)
-        kept = sorted((run_dir / "checkpoints").glob("ckpt_*.h5"))
+        kept = RunDir(run_dir).checkpoint_paths()
         tail = (f"the last good checkpoint {kept[-1]} is kept" if kept else
                 "no checkpoint had been written yet")
         return _fail(f"{e}; {tail}", EXIT_BLOWUP)

@@ -95,6 +95,24 @@ def inputs(name: str, fields: str, module: str, geometry: bool = True):
     return namedtuple(name, head + tuple(fields.split()), module=module)
 
 
+# kinds of per-particle outputs: shape (n,), (DIM, n), (DIM*DIM, n), and the per-particle power
+# of every budget term, (n, len(BUDGET_TERMS)) with the budget on and (0, ...) with it off
+SCALAR, VECTOR, MATRIX, POWER = "scalar", "vector", "matrix", "power"
+KINDS = (SCALAR, VECTOR, MATRIX, POWER)
+
+
+def outputs(name: str, module: str, **kinds: str) -> type:
+    """namedtuple type of a body's outputs, ``field=kind`` in order; ``module`` and ``name`` as
+    for :func:`inputs` (the type is pickled by reference).  The kinds are kept on
+    the type as ``KINDS``."""
+    for f, k in kinds.items():
+        if k not in KINDS:
+            raise ValueError(f"{name}.{f}: unknown output kind {k!r}")
+    t = namedtuple(name, tuple(kinds), module=module)
+    t.KINDS = dict(kinds)
+    return t
+
+
 def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool = True):
     """The neighbour loop of lesph: a :class:`Body` that, for particle i, runs ``init``, then
     ``pair`` for every table entry j with 0 < |x_ji| < R (``coincident=True`` also admits

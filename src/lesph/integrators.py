@@ -72,7 +72,7 @@ class RK4:
         """
         be = self.backend
         xs, us, rs = self._stage_buffers(x, rho)
-        new = (be.copy(x), be.copy(u), be.copy(rho))
+        new = (be.empty(x.shape), be.empty(u.shape), be.empty(rho.shape))
         self.power = None
         k = first_rates if first_rates is not None else rhs(x, u, rho, 0)
         stages = len(self.b)
@@ -81,8 +81,8 @@ class RK4:
                 k = rhs(xs, us, rs, s)
             rates = (k.dxdt, k.dudt, k.drhodt)
             # y_{n+1} = y_n + sum_s (dt b_s) k_s, summed in stage order
-            for y, r in zip(new, rates):
-                self._update(y, y, dt * self.b[s], r)
+            for y, y0, r in zip(new, (x, u, rho) if s == 0 else new, rates):
+                self._update(y, y0, dt * self.b[s], r)
             if k.power is not None:
                 # the quadrature of the budget: the step's weights applied to the stage powers
                 w = self.b[s] * k.power

@@ -33,6 +33,7 @@ from numba import int64
 
 from .domain import Box
 from .gather import body, inline
+from .neighbours import stencil_cell
 from .vec import vector_ops
 
 SIGMA_OVER_R = 1.0 / 3.0
@@ -97,13 +98,10 @@ def mls_body(DIM):
                     ca = rem_s % nc[a]
                     rem_s //= nc[a]
                 else:
-                    ca = min(ia * nc[a] // Ng, nc[a] - 1) + rem_s % 3 - 1
+                    ka = min(ia * nc[a] // Ng, nc[a] - 1) + rem_s % 3 - 1    # node's cell +-1
+                    ca = stencil_cell(ka, nc[a], per[a])
                     rem_s //= 3
-                    if ca < 0 or ca >= nc[a]:
-                        if per[a]:
-                            ca %= nc[a]
-                        else:
-                            skip = True
+                    skip |= ca < 0
                 cell += ca * stride
                 stride *= nc[a]
             if skip:

@@ -150,7 +150,6 @@ class NeighbourList:
         if skin < 0:
             raise ValueError("neighbour skin must be >= 0")
         self.backend = backend
-        self.box = box
         self.radius = float(radius)
         self.skin = float(skin)
         self.rc = self.radius + self.skin

@@ -21,10 +21,9 @@ The host-level functions at the end (:func:`kernel_sum`, :func:`correction_matri
 
 from __future__ import annotations
 
-from collections import namedtuple
 from functools import lru_cache
 
-from .gather import inline, inputs, pair_gather
+from .gather import MATRIX, SCALAR, VECTOR, inline, inputs, outputs, pair_gather
 from .kernels import kernel_norm, kernel_radius, wendland_c2_W
 from .physics.shifting import shifting_weight_ij
 from .vec import namespace, vector_ops
@@ -168,11 +167,11 @@ def kernel_sum_pass(DIM, finish, stage: str, spec: str, GRADIENT=False, MASS=Fal
 
 # ------------------------------------------------------------------ host-level operators
 KernelSumIn = inputs("KernelSumIn", "V", __name__)
-KernelSumOut = namedtuple("KernelSumOut", "gamma")
+KernelSumOut = outputs("KernelSumOut", __name__, gamma=SCALAR)
 CorrectionIn = inputs("CorrectionIn", "V", __name__)
-CorrectionOut = namedtuple("CorrectionOut", "B")
+CorrectionOut = outputs("CorrectionOut", __name__, B=MATRIX)
 DensityGradientIn = inputs("DensityGradientIn", "V rho", __name__)
-DensityGradientOut = namedtuple("DensityGradientOut", "gL")
+DensityGradientOut = outputs("DensityGradientOut", __name__, gL=VECTOR)
 
 
 @lru_cache(maxsize=None)

@@ -44,6 +44,10 @@ class Particles:
 
     FIELDS = ("x", "u", "rho", "m", "id")
 
+    def to(self, backend) -> "Particles":
+        """The same particles with every array moved to ``backend``'s device."""
+        return Particles(*(backend.to_device(getattr(self, f)) for f in self.FIELDS))
+
     def permute(self, order, backend) -> None:
         """Reorder every particle array on ``backend``: new particle k is old particle order[k]."""
         for f in self.FIELDS:

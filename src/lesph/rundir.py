@@ -89,9 +89,7 @@ class RunDir:
             fields = sim.fields()
         else:
             rel = name
-            st = sim.state
-            fields = {"velocity": be.to_host(st.u), "rho": be.to_host(st.rho),
-                      "m": be.to_host(st.m), "id": be.to_host(st.id)}
+            fields = sim.state_fields()
         path = self.path / rel
         io.write_vtp(path, be.to_host(sim.state.x), fields, time=sim.t)
         if name is None:
@@ -158,7 +156,7 @@ class RunDir:
         if state.dim != sim.setup.dim:
             raise io.CheckpointError(f"checkpoint {path} is {state.dim}D, run is "
                                      f"{sim.setup.dim}D")
-        sim.state = Particles(*(be.to_device(getattr(state, f)) for f in Particles.FIELDS))
+        sim.state = state.to(be)
         sim.t, sim.step_count, sim.dt, sim.dt_limit = t, step, dt, dt_limit
         sim.snapshot_index, sim.wall_offset = snapshot_index, wall_offset
         sim.work, sim.q_filter = work.copy(), q_filter
@@ -188,8 +186,8 @@ SERIES_INT = ("step", "neighbour_builds")
 # which pairs are listed beyond R, not the pairs used)
 RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads",
                        "numerics.neighbour_skin")
-OVERRIDABLE_TEXT = ("time.t_end, time.max_steps, output.*, numerics.threads and "
-                    "numerics.neighbour_skin")
+OVERRIDABLE_TEXT = (", ".join(o + "*" if o.endswith(".") else o for o in RESTART_OVERRIDABLE[:-1])
+                    + " and " + RESTART_OVERRIDABLE[-1])
 
 
 def overridable(key: str) -> bool:

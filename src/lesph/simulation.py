@@ -18,7 +18,6 @@ from .backends import make as make_backend
 from .cases import CASES
 from .diagnostics import Diagnostics
 from .domain import wrap
-from .halo import Halo
 from .integrators import RK4
 from .kernels import kernel_radius
 from .neighbours import NeighbourList
@@ -52,10 +51,8 @@ class Simulation:
         self.setup = self.case.setup(self.case_params)
         num = params["numerics"]
         self.backend = make_backend(num["backend"], num["threads"])
-        self.threads = self.backend.threads
-        self.halo = Halo()
         self.scheme = SCHEMES[params["scheme"]](params[params["scheme"]], self.setup,
-                                                self.backend, self.halo)
+                                                self.backend)
         self.scheme.budget = bool(num["energy_budget"])
         # int_0^t P_X dt per budget term, the Shepard-filter energy loss, and E_K + E_C at t=0
         self.work = np.zeros(len(self.scheme.BUDGET_TERMS))
@@ -85,6 +82,10 @@ class Simulation:
         self.rhs_evals = 0
 
     @property
+    def threads(self) -> int:
+        return self.backend.threads
+
+    @property
     def run_dir(self):
         return self.out.path if self.out is not None else None
 
@@ -92,9 +93,7 @@ class Simulation:
     def initialise(self) -> None:
         """Initial particles from the case (host arrays, moved to the device); first neighbour
         build (with reordering)."""
-        host = self.case.particles(self.case_params, self.setup)
-        self.state = Particles(*(self.backend.to_device(getattr(host, f))
-                                 for f in Particles.FIELDS))
+        self.state = self.case.particles(self.case_params, self.setup).to(self.backend)
         self._rebuild()
         self.reschedule()
 
@@ -112,9 +111,9 @@ class Simulation:
         self.state.permute(self.nlist.reorder_and_build(self.state.x), self.backend)
         self.timers["neighbours"] += time.perf_counter() - t0
 
-    def _rhs(self, x, u, rho, table_fresh=False):
+    def _rhs(self, x, u, rho, table_checked=False):
         t0 = time.perf_counter()
-        if not table_fresh and not self.nlist.valid(x):
+        if not table_checked and not self.nlist.valid(x):
             self.nlist.build(x)
         t1 = time.perf_counter()
         r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
@@ -144,7 +143,7 @@ class Simulation:
         self.timers["neighbours"] += time.perf_counter() - t0
         if fresh:
             self._rebuild()
-        k1 = self._rhs(st.x, st.u, st.rho, table_fresh=fresh)
+        k1 = self._rhs(st.x, st.u, st.rho, table_checked=True)
         dt, name = self.choose_dt(k1)
         t_end = self.tp["t_end"]
         if not dt > DT_COLLAPSE * t_end:
@@ -231,11 +230,13 @@ class Simulation:
         """Per-particle fields of the current state for a snapshot (host arrays)."""
         st = self.state
         self._valid_table()
-        be = self.backend
-        out = {"velocity": be.to_host(st.u), "rho": be.to_host(st.rho), "m": be.to_host(st.m),
-               "id": be.to_host(st.id)}
-        out.update(self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist))
-        return out
+        return self.state_fields() | self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist)
+
+    def state_fields(self) -> dict:
+        """The integrated and constant per-particle fields but x, by snapshot name (host)."""
+        be, st = self.backend, self.state
+        return {"velocity": be.to_host(st.u), "rho": be.to_host(st.rho), "m": be.to_host(st.m),
+                "id": be.to_host(st.id)}
 
     def wall(self) -> float:
         """Wall seconds spent on this run, restarts included."""
@@ -265,12 +266,15 @@ class Simulation:
                     raise
                 if self.series_steps.due(self.step_count):
                     self.record()
+                checkpoint = (self.checkpoints.due(self.t, eps)
+                              or self.checkpoint_steps.due(self.step_count))
                 if self.snapshots.due(self.t, eps):
                     if out:
                         out.write_snapshot(self)
-                        out.write_series(self)
+                        if not checkpoint:          # a checkpoint writes the series itself
+                            out.write_series(self)
                     self.snapshots.advance(self.t)
-                if self.checkpoints.due(self.t, eps) or self.checkpoint_steps.due(self.step_count):
+                if checkpoint:
                     self.checkpoints.advance(self.t)
                     if out:
                         out.write_checkpoint(self)

@@ -9,13 +9,7 @@ from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.delta_les import DeltaLES
 from lesph.schemes.ql_delta_les import QLDeltaLES
-from helpers import BE, lattice, periodic_box, random_state
-
-
-def defaults(cls, **over):
-    p = {k: v.default for k, v in cls.PARAMS.items()}
-    p.update(over)
-    return p
+from helpers import BE, defaults, lattice, periodic_box, random_state
 
 
 STATES = [(2, 24, 0), (2, 24, 1), (3, 14, 0)]

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from lesph.schemes import SCHEMES
-from helpers import BE, random_state
+from helpers import BE, defaults, random_state
 from schemes import dense
 
 TOL = 1e-12
@@ -55,7 +55,7 @@ def states(request):
 def test_scheme_equals_dense_reference(name, states):
     dim, (setup, nl, x, u, rho, m), pairs = states
     cls = SCHEMES[name]
-    params = {k: v.default for k, v in cls.PARAMS.items()} | OVER.get(name, {})
+    params = defaults(cls, **OVER.get(name, {}))
     sch = cls(params, setup, BE)
     ref = reference(name, setup, params, pairs, u, rho, m)
     r = sch.rhs(x, u, rho, m, nl)

@@ -9,10 +9,9 @@ from lesph.domain import Box
 from lesph.neighbours import NeighbourList
 from lesph.schemes.base import Setup
 from lesph.schemes.sps import SPS
-from helpers import BE, lattice
-from helpers import random_state
+from helpers import BE, defaults, lattice, random_state
 
-PARAMS = {k: v.default for k, v in SPS.PARAMS.items()}
+PARAMS = defaults(SPS)
 
 
 @pytest.mark.parametrize("dim,n,seed", [(2, 24, 0), (2, 24, 1), (3, 14, 0)])

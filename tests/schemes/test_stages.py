@@ -5,13 +5,12 @@ neighbours j (what a domain decomposition must exchange before it)."""
 import numpy as np
 import pytest
 
-from lesph.gather import GEOMETRY_FIELDS, inputs
+from lesph.gather import GEOMETRY_FIELDS, POWER, SCALAR, inputs, outputs
 from lesph.halo import Halo
 from lesph.operators import geometry
 from lesph.schemes import SCHEMES
-from lesph.schemes.stages import POWER, SCALAR, Pass, allocate, check_stages, outputs
-from helpers import random_state
-from helpers import BE
+from lesph.schemes.stages import Pass, allocate, check_stages
+from helpers import BE, defaults, random_state
 
 In = inputs("In", "u V", __name__)
 Out = outputs("Out", __name__, a=SCALAR)
@@ -51,7 +50,7 @@ def test_driver_refreshes_the_halo_before_every_gather(name):
     setup, nl, x, u, rho, m = random_state(2, 24, 0)
     cls = SCHEMES[name]
     halo = RecordingHalo()
-    sch = cls({k: v.default for k, v in cls.PARAMS.items()}, setup, BE, halo)
+    sch = cls(defaults(cls), setup, BE, halo)
     sch.rhs(x, u, rho, m, nl)
     assert halo.calls == [p.reads for p in sch.STAGES if p.gathers]
 
@@ -76,7 +75,7 @@ def test_reads_are_exactly_the_fields_read_at_neighbours(name, dim):
     i's outputs finite if and only if the pass does not declare it in ``reads``."""
     setup, nl, x, u, rho, m = random_state(dim, 24 if dim == 2 else 14, 1)
     cls = SCHEMES[name]
-    sch = cls({k: v.default for k, v in cls.PARAMS.items()}, setup, BE)
+    sch = cls(defaults(cls), setup, BE)
     sch.budget = True
     sch.rhs(x, u, rho, m, nl)
     fields = {k: np.array(v) for k, v in sch.last.items()}

@@ -124,6 +124,17 @@ def lattice(L_dx: int, dx: float, dim: int = 2) -> np.ndarray:
     return np.vstack([a.ravel() for a in grids])
 
 
+def perturbed_lattice(params: dict, setup: Setup, dim: int) -> np.ndarray:
+    """The lattice of spacing dx, each coordinate moved by a uniform random +- perturb dx
+    (seed ``seed``) and wrapped into the box."""
+    x = lattice(params["L_dx"], setup.dx, dim)
+    if params["perturb"] > 0:
+        rng = np.random.default_rng(params["seed"])
+        x += params["perturb"] * setup.dx * rng.uniform(-1.0, 1.0, size=x.shape)
+        setup.box.wrap(x)
+    return x
+
+
 def particles(params: dict, setup: Setup) -> Particles:
     n, L = params["L_dx"], params["L"]
     if params["start"] == "packed":
@@ -134,11 +145,7 @@ def particles(params: dict, setup: Setup) -> Particles:
                           f"{report['iterations']:.0f} iterations at the residual "
                           f"{report['residual']:.2g} (target {TOL:g})", stacklevel=2)
     else:
-        x = lattice(n, setup.dx)
-        if params["perturb"] > 0:
-            rng = np.random.default_rng(params["seed"])
-            x += params["perturb"] * setup.dx * rng.uniform(-1.0, 1.0, size=x.shape)
-            setup.box.wrap(x)
+        x = perturbed_lattice(params, setup, 2)
     u, p = exact(params, setup, x, 0.0)
     rho = setup.rho0 + p / setup.c0 ** 2
     # m_i = rho_i(0) V with the mean volume V = L^2 / N (= dx^2 on the lattice)

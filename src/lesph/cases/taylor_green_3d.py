@@ -80,13 +80,8 @@ def initial_decay_rate(params: dict, setup: Setup) -> float:
 
 
 def particles(params: dict, setup: Setup) -> Particles:
-    dx = setup.dx
-    x = taylor_green.lattice(params["L_dx"], dx, dim=3)
-    if params["perturb"] > 0:
-        rng = np.random.default_rng(params["seed"])
-        x += params["perturb"] * dx * rng.uniform(-1.0, 1.0, size=x.shape)
-        setup.box.wrap(x)
+    x = taylor_green.perturbed_lattice(params, setup, 3)
     u, p = initial(params, setup, x)
     rho = setup.rho0 + p / setup.c0 ** 2
-    m = rho * dx ** 3
+    m = rho * setup.dx ** 3
     return Particles(x, u, rho, m, np.arange(x.shape[1]))

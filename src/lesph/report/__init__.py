@@ -31,15 +31,14 @@ from pathlib import Path
 import numpy as np
 
 from .. import io
-from ..schemes import REPORT_ORDER
 from . import figures, metrics, tables
-from .data import ReportError, Run, load_run, read_columns, read_reference, read_series, sorted_runs
-from .metrics import slope, transition_time
+from .data import ReportError, Run, load_run, read_reference, read_series, sorted_runs
+from .metrics import transition_time
 
 FIGURES = ("spectra", "budget", "pressure", "histories")
 
-__all__ = ["FIGURES", "ReportError", "Run", "load_run", "read_columns", "read_reference",
-           "read_series", "report", "slope", "transition_time"]
+__all__ = ["FIGURES", "ReportError", "Run", "load_run", "read_reference", "read_series",
+           "report", "transition_time"]
 
 
 def _spectra(runs, times, out, tag, reference) -> list[str]:
@@ -62,16 +61,14 @@ def _budget(runs, out, tag) -> list[str]:
 def _pressure(runs, t, out, tag) -> list[str]:
     rows = []
     for L_dx in sorted({r.L_dx for r in runs}):
-        fields = {}
-        for r in runs:
+        fields = {}                 # in the report order of sorted_runs
+        for r in sorted_runs(runs):
             if r.L_dx == L_dx:
                 pf = metrics.pressure_fluctuation(r, t)
                 share = metrics.pressure_noise(pf, L_dx) if pf is not None else np.nan
                 fields[(r.scheme, r.Re)] = (pf, share)
         figures.pressure_figure(L_dx, fields, t, out, tag)
-        order = {s: k for k, s in enumerate(REPORT_ORDER)}
-        for (s, Re), (pf, share) in sorted(fields.items(),
-                                           key=lambda kv: (kv[0][1], order.get(kv[0][0], 9))):
+        for (s, Re), (pf, share) in fields.items():
             if pf is not None:
                 rows.append((s, Re, L_dx, float(np.nanstd(pf)), share))
     return tables.pressure_table(rows, t)

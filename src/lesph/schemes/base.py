@@ -8,12 +8,12 @@ from functools import lru_cache
 import numpy as np
 
 from ..domain import Box
-from ..gather import body, inputs
+from ..gather import SCALAR, body, inputs, outputs
 from ..halo import Halo
 from ..operators import geometry
 from ..physics.eos import particle_volume_i, pressure_linear_i
 from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
-from .stages import SCALAR, Pass, allocate, check_stages, outputs, run_stages
+from .stages import Pass, allocate, check_stages, run_stages, term_weight
 
 
 @dataclass(frozen=True)
@@ -92,7 +92,7 @@ class Scheme:
         self.backend = backend
         self.halo = halo or Halo()
         self.budget = False
-        self.consts = self.constants() | {f"w_{t}": 1.0 for t in self.WEIGHTED_TERMS}
+        self.consts = self.constants() | {term_weight(t): 1.0 for t in self.WEIGHTED_TERMS}
         check_stages(self.name, self.STAGES, self.consts)
         for stages in self.EXTRA_STAGES.values():
             check_stages(self.name, stages, self.consts)
@@ -133,7 +133,7 @@ class Scheme:
 
         The returned arrays are the scheme's work arrays, overwritten by the next call."""
         terms = self.check_terms(terms)
-        self.consts.update({f"w_{t}": float(t in terms) for t in self.WEIGHTED_TERMS})
+        self.consts.update({term_weight(t): float(t in terms) for t in self.WEIGHTED_TERMS})
         f = self.run("rhs", self.STAGES, terms, x, u, rho, m, nlist)
         self.last = f
         dxdt, dudt, drhodt = (f[k] for k in self.RATES)

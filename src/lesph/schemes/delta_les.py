@@ -15,12 +15,12 @@ Lagrangian (du = 0, dx/dt = u).  One right-hand side is three passes (STAGES bel
 
 from __future__ import annotations
 
-from ..gather import inputs
+from ..gather import POWER, SCALAR, VECTOR, inputs, outputs
 from .base import EOS
 from .les import LES_PARAMS, DeltaLESBase, closures_body
 from . import rates
 from .rates import rates_inputs
-from .stages import POWER, SCALAR, VECTOR, Pass, outputs
+from .stages import Pass
 
 ClosuresIn = inputs("ClosuresIn", "u V C_S C_delta ell", __name__)
 ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_delta=SCALAR)

@@ -18,16 +18,15 @@ One right-hand side is three passes (STAGES below):
 from __future__ import annotations
 
 from ..config import Param
-from ..operators import DensityGradientIn, density_gradient_body
+from ..operators import DensityGradientIn, DensityGradientOut, density_gradient_body
 from ..physics.density_diffusion import delta_sph_coefficient
 from ..physics.momentum import monaghan_gingold_K
 from .base import EOS, Scheme
 from . import rates
 from .rates import rates_inputs
-from .stages import POWER, SCALAR, VECTOR, Pass, outputs
+from ..gather import POWER, SCALAR, VECTOR, outputs
+from .stages import Pass
 
-# the density gradient of lesph.operators, with the output kinds of a stage
-DensityGradientOut = outputs("DensityGradientOut", __name__, gL=VECTOR)
 RatesIn = rates_inputs("RatesIn", "u rho p V gL delta_ij rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 TERMS = ("continuity", "diffusion", "pressure", "viscous")

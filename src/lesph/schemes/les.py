@@ -9,6 +9,7 @@ the velocity gradient, the density gradient and the shifting sum) closed, per pa
     <grad rho>^L_i = L_i sum_j (rho_j - rho_i) grad_i W_ij V_j              [Headway eq. 20]  (QL)
     du_hat_i = -Ma ell c0 S_i,  du_i = min(|du_hat_i|, U_max/2) du_hat_i/|du_hat_i|
                                                                        [Headway eqs. 23-24]  (QL)
+    dx_i/dt = u_i + du_i   (particles move with the transport velocity)  [Headway eq. 18]   (QL)
 
 with ell = R the kernel radius.  The velocity gradient is built from u (not u + du) and
 renormalised [docs/physics.md §2.3].
@@ -21,7 +22,7 @@ from functools import lru_cache
 
 from ..config import Param
 from ..gather import inline
-from ..kernels import kernel_norm, kernel_radius, wendland_c2_W
+from ..kernels import kernel_radius
 from ..operators import gradient_pass, sph_operators
 from ..physics.momentum import monaghan_gingold_K
 from ..physics.shifting import shifting_clamp_i, shifting_prefactor
@@ -34,8 +35,8 @@ from .base import Scheme
 @lru_cache(maxsize=None)
 def closures_body(DIM, SHIFTING, RENORMALISED_PSI, N_PST=4):
     """The closures pass.  Inputs: geometry, u, V, C_S, C_delta, ell; with RENORMALISED_PSI
-    also rho (output gL); with SHIFTING also Ma, c0, U_max, R_pst, W_dx (output du).
-    Outputs: D_norm, nu_t, nu_delta (, gL) (, du)."""
+    also rho (output gL); with SHIFTING also Ma, c0, U_max, R_pst, W_dx (outputs du, dxdt).
+    Outputs: D_norm, nu_t, nu_delta (, gL) (, du, dxdt)."""
     v = vector_ops(DIM)
     op = sph_operators(DIM)
     store, dot, scale = v.store, v.dot, v.scale
@@ -52,8 +53,9 @@ def closures_body(DIM, SHIFTING, RENORMALISED_PSI, N_PST=4):
             store(O.gL, i, op.renormalised(L_i, grho))
         if SHIFTING:
             du_hat = scale(shifting_prefactor(P.Ma, P.ell, P.c0), S)
-            store(O.du, i, scale(shifting_clamp_i(math.sqrt(dot(du_hat, du_hat)), P.U_max),
-                                 du_hat))
+            du_i = scale(shifting_clamp_i(math.sqrt(dot(du_hat, du_hat)), P.U_max), du_hat)
+            store(O.du, i, du_i)
+            store(O.dxdt, i, v.axpy(1.0, du_i, c[0]))       # c[0] = u_i
 
     return gradient_pass(DIM, finish, "les.closures",
                          f"shifting={SHIFTING},renormalised_psi={RENORMALISED_PSI}",
@@ -68,13 +70,10 @@ class DeltaLESBase(Scheme):
 
     def constants(self):
         s, prm = self.setup, self.params
-        h = s.h
         return {**super().constants(),
                 "C_S": prm["C_S"], "C_delta": prm["C_delta"],
-                "ell": kernel_radius(h),                 # ell = kernel radius R [Headway §2]
-                "K": monaghan_gingold_K(s.dim),
-                "Ma": s.U / s.c0, "U_max": s.U, "R_pst": prm.get("R_pst", 0.0),
-                "W_dx": wendland_c2_W(s.dx, h, kernel_norm(s.dim, h))}
+                "ell": kernel_radius(s.h),               # ell = kernel radius R [Headway §2]
+                "K": monaghan_gingold_K(s.dim)}
 
     def extra_dt_limits(self, cfl):
         # the nu^delta diffusion limit  [docs/physics.md §6.3]

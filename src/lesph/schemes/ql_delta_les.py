@@ -1,16 +1,16 @@
 """Quasi-Lagrangian delta-LES-SPH of Antuono, Di Mascio, Marrone, Meringolo & Colagrossi, "Headway in
 large-eddy-simulation within the SPH models" (the seed)   [docs/physics.md §2; Headway eqs. 18-24].
 
-One right-hand side is four passes, in this order (STAGES below):
+One right-hand side is three passes, in this order (STAGES below):
 
 1. ``eos``         p_i = c0^2 (rho_i - rho0), V_i = m_i / rho_i                    [eq. 18]
 2. ``closures``    one neighbour loop for B_i, the velocity and density gradients and the
                    shifting sum; per particle L_i = B_i^-1 and <grad rho>^L_i [eq. 20],
                    ||D_i|| from the renormalised velocity gradient, nu^T_i [eq. 16],
-                   nu^delta_i [eq. 21], the clamped shifting velocity du_i [eqs. 23-24];
+                   nu^delta_i [eq. 21], the clamped shifting velocity du_i [eqs. 23-24]
+                   and the kinematics dx_i/dt = u_i + du_i [eq. 18];
                    reductions: max nu^T, max nu^delta (time-step limits)
-3. ``kinematics``  dx_i/dt = u_i + du_i                                             [eq. 18]
-4. ``rates``       continuity (transport velocity u + du, the flux div(rho du), the diffusion
+3. ``rates``       continuity (transport velocity u + du, the flux div(rho du), the diffusion
                    delta_ij psi_ij with psi of eq. 19 and delta_ij the harmonic mean of nu^delta)
                    and momentum (pressure, viscous + eddy viscosity alpha_ij = nu + harmonic
                    mean of nu^T, the shifting term div(u (x) du)) [eq. 18];
@@ -23,36 +23,20 @@ recomputed at every Runge-Kutta stage.
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 from ..config import Param
-from ..gather import body, inputs
-from ..vec import vector_ops
+from ..gather import POWER, SCALAR, VECTOR, inputs, outputs
+from ..kernels import kernel_norm, wendland_c2_W
 from .les import LES_PARAMS, DeltaLESBase, closures_body
 from .base import EOS
 from . import rates
 from .rates import BUDGET_COLUMNS, TERMS, rates_inputs
-from .stages import POWER, SCALAR, VECTOR, Pass, outputs
+from .stages import Pass
 
 ClosuresIn = inputs("ClosuresIn", "u rho V C_S C_delta ell Ma c0 U_max R_pst W_dx", __name__)
 ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_delta=SCALAR,
-                      gL=VECTOR, du=VECTOR)
-KinematicsIn = inputs("KinematicsIn", "u du", __name__, geometry=False)
-KinematicsOut = outputs("KinematicsOut", __name__, dxdt=VECTOR)
+                      gL=VECTOR, du=VECTOR, dxdt=VECTOR)
 RatesIn = rates_inputs("RatesIn", "u du rho p V gL D_norm C_S C_delta ell rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
-
-
-@lru_cache(maxsize=None)
-def kinematics_body(DIM):
-    """dx_i/dt = u_i + du_i: particles move with the transport velocity   [Headway eq. 18]."""
-    v = vector_ops(DIM)
-
-    @body(f"DIM={DIM}", stage="ql_delta_les.kinematics")
-    def kinematics(i, P, O):
-        v.store(O.dxdt, i, v.axpy(1.0, v.load(P.du, i), v.load(P.u, i)))
-
-    return kinematics
 
 
 class QLDeltaLES(DeltaLESBase):
@@ -77,14 +61,19 @@ class QLDeltaLES(DeltaLESBase):
         Pass("closures", lambda s, terms: closures_body(s.dim, True, True, s.params["n_pst"]),
              ClosuresIn, ClosuresOut, reads=("x", "u", "rho", "V"),
              reduce=(("nu_t_max", "max", "nu_t"), ("nu_delta_max", "max", "nu_delta")),
-             source="Headway eqs. 16, 20, 21, 23, 24; docs/physics.md §2.2-2.4"),
-        Pass("kinematics", lambda s, terms: kinematics_body(s.dim), KinematicsIn,
-             KinematicsOut, source="Headway eq. 18 (dx/dt = u + du)"),
+             source="Headway eqs. 16, 18, 20, 21, 23, 24; docs/physics.md §2.1-2.4"),
         Pass("rates", lambda s, terms: rates.for_scheme(s, terms, True, True, False),
              RatesIn, RatesOut, reads=("x", "u", "du", "rho", "p", "V", "gL", "D_norm"),
              reduce=(("power", "sum", "pw"),),
              source="Headway eqs. 18, 19, 21; docs/physics.md §2.1-2.2, §7"),
     )
+
+    def constants(self):
+        s, h = self.setup, self.setup.h
+        # the shifting velocity's scales [Headway eqs. 23-24]
+        return {**super().constants(), "Ma": s.U / s.c0, "U_max": s.U,
+                "R_pst": self.params["R_pst"],
+                "W_dx": wendland_c2_W(s.dx, h, kernel_norm(s.dim, h))}
 
     def default_terms(self):
         if self.params["divergence_correction"]:

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from ..gather import inline, inputs, pair_gather
+from ..gather import inline, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import sph_operators
 from ..physics.continuity import shifting_mass_flux_ij, velocity_divergence_ij
@@ -39,6 +39,7 @@ from ..physics.momentum import (pi_ij, pressure_acceleration_ij, shifting_diverg
                                 shifting_momentum_ij, viscous_acceleration_ij)
 from ..physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity
 from ..vec import vector_ops
+from .stages import weighted_inputs
 
 TERMS = ("continuity", "shifting_flux", "diffusion", "pressure", "viscous", "turbulent",
          "shifting_momentum", "divergence_correction")
@@ -50,9 +51,6 @@ BUDGET_COLUMNS = TERMS + ("continuity_shift",)
 def budget_columns(budget_terms) -> tuple[int, ...]:
     """For each of BUDGET_COLUMNS its column in a scheme's power array, or -1."""
     return tuple(budget_terms.index(t) if t in budget_terms else -1 for t in BUDGET_COLUMNS)
-
-
-WEIGHTS = tuple(f"w_{t}" for t in TERMS)
 
 
 @lru_cache(maxsize=None)
@@ -211,4 +209,4 @@ def for_scheme(scheme, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA):
 
 def rates_inputs(name: str, fields: str, module: str):
     """The input type of a rates pass: the geometry, ``fields`` and the term weights."""
-    return inputs(name, fields + " " + " ".join(WEIGHTS), module)
+    return weighted_inputs(name, fields, module, TERMS)

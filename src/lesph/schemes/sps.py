@@ -26,7 +26,7 @@ import math
 from functools import lru_cache
 
 from ..config import Param
-from ..gather import inline, inputs, pair_gather
+from ..gather import MATRIX, POWER, SCALAR, VECTOR, inline, inputs, outputs, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import gradient_pass, kernel_sum_pass, sph_operators
 from ..physics.energy import term_power_i
@@ -36,17 +36,17 @@ from ..physics.sps import (laminar_viscosity_lo_shao_ij, mass_flux_continuity_ij
 from ..physics.turbulence import smagorinsky_viscosity, strain_rate_norm_i
 from ..vec import vector_ops
 from .base import EOS, Scheme
-from .stages import MATRIX, POWER, SCALAR, VECTOR, Pass, outputs
+from .stages import Pass, weighted_inputs
+
+TERMS = ("continuity", "pressure", "viscous", "sps")
 
 StressIn = inputs("StressIn", "u rho V C_s C_I Delta", __name__)
 StressOut = outputs("StressOut", __name__, A=MATRIX, nu_t=SCALAR, S_norm=SCALAR)
-RatesIn = inputs("RatesIn", "u rho p V m A nu eta2 w_continuity w_pressure w_viscous w_sps",
-                 __name__)
+RatesIn = weighted_inputs("RatesIn", "u rho p V m A nu eta2", __name__, TERMS)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 ShepardIn = inputs("ShepardIn", "V m", __name__)
 ShepardOut = outputs("ShepardOut", __name__, rho_shepard=SCALAR)
 
-TERMS = ("continuity", "pressure", "viscous", "sps")
 ETA2_OVER_H2 = 0.01          # eta^2 = 0.01 h^2 of the Lo-Shao viscosity
 
 

@@ -14,30 +14,24 @@ launches a body itself.
 
 from __future__ import annotations
 
-from collections import namedtuple
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ..gather import GEOMETRY_FIELDS
+from ..gather import GEOMETRY_FIELDS, MATRIX, POWER, SCALAR, VECTOR, inputs
 
-# kinds of per-particle outputs: shape (n,), (DIM, n), (DIM*DIM, n), and the per-particle power
-# of every budget term, (n, len(BUDGET_TERMS)) with the budget on and (0, ...) with it off
-SCALAR, VECTOR, MATRIX, POWER = "scalar", "vector", "matrix", "power"
-KINDS = (SCALAR, VECTOR, MATRIX, POWER)
 STATE_FIELDS = ("x", "u", "rho", "m")
 REDUCTIONS = ("max", "sum")
 
 
-def outputs(name: str, module: str, **kinds: str) -> type:
-    """namedtuple type of a body's outputs, ``field=kind`` in order; ``module`` and ``name`` as
-    for :func:`lesph.gather.inputs` (the type is pickled by reference).  The kinds are kept on
-    the type as ``KINDS``."""
-    for f, k in kinds.items():
-        if k not in KINDS:
-            raise ValueError(f"{name}.{f}: unknown output kind {k!r}")
-    t = namedtuple(name, tuple(kinds), module=module)
-    t.KINDS = dict(kinds)
-    return t
+def term_weight(term: str) -> str:
+    """Name of the run-time weight of a term (1 selected, 0 not), a constant of the scheme that
+    a body compiled with SELECT multiplies the term by."""
+    return f"w_{term}"
+
+
+def weighted_inputs(name: str, fields: str, module: str, terms) -> type:
+    """:func:`lesph.gather.inputs` of a pair gather with ``fields`` and the weights of ``terms``."""
+    return inputs(name, " ".join((fields,) + tuple(term_weight(t) for t in terms)), module)
 
 
 @dataclass(frozen=True)
@@ -47,9 +41,9 @@ class Pass:
     name:    the pass's name in the stage list (e.g. ``"closures"``).
     body:    ``body(scheme, terms) -> lesph.gather.Body``, the body specialised for the scheme's
              dimension, options, selected terms and budget flag (compile-time constants).
-    In, Out: the body's input and output namedtuple types (:func:`lesph.gather.inputs`,
-             :func:`outputs`); inputs name geometry fields, state fields, earlier outputs or
-             constants of the scheme.
+    In, Out: the body's input and output namedtuple types (:func:`lesph.gather.inputs` or
+             :func:`weighted_inputs`, :func:`lesph.gather.outputs`); inputs name geometry
+             fields, state fields, earlier outputs or constants of the scheme.
     reads:   per-particle fields the body reads at neighbours j (``x`` is always among them for a
              gather).  Empty for a pointwise pass.
     reduce:  ``(scalar, "max" | "sum", output)`` reductions over particles after the pass.
@@ -119,10 +113,8 @@ def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple
     for p, b, out in zip(stages, bodies, outs):
         if p.gathers:
             halo.refresh(p.reads, fields)
-            P = p.In(*(geo[k] if k in geo else fields[k] if k in fields else constants[k]
-                       for k in p.In._fields))
-        else:
-            P = p.In(*(fields[k] if k in fields else constants[k] for k in p.In._fields))
+        P = p.In(*(geo[k] if k in geo else fields[k] if k in fields else constants[k]
+                   for k in p.In._fields))
         backend.launch(b, n, P, out)
         fields.update(zip(p.Out._fields, out))
         for s, op, f in p.reduce:
