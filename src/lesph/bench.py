@@ -37,48 +37,77 @@ def _peak_bytes() -> int:
 PERTURB = 0.3
 
 
+# particle-steps timed per point at least (LESPH_BENCH_PARTICLE_STEPS lowers it for dry runs
+# of benchmarks/gpu/run.sh on the simulator)
+PARTICLE_STEPS = float(os.environ.get("LESPH_BENCH_PARTICLE_STEPS", 1e6))
+
 CASES = {2: "taylor_green", 3: "taylor_green_3d"}
 WARM_L_DX = {2: 24, 3: 16}        # the smallest case that compiles every kernel
 
 
-def _params(scheme: str, L_dx: int, threads: int, dim: int = 2):
+def _params(scheme: str, L_dx: int, threads: int, dim: int = 2, backend: str = "cpu"):
     from .runconfig import resolve
     case = CASES[dim]
     tg = {"cells": 8 if dim == 2 else 2, "Re": 1e4, "L_dx": L_dx, "perturb": PERTURB}
     if dim == 2:
         tg["start"] = "lattice"
-    return resolve({"case": case, "scheme": scheme, case: tg, "numerics": {"threads": threads}})
+    return resolve({"case": case, "scheme": scheme, case: tg,
+                    "numerics": {"threads": threads, "backend": backend}})
 
 
-def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) -> dict:
-    """Timings for one size in this process (call in a fresh process for memory figures)."""
+def _device_bytes_in_use() -> int:
+    """Bytes of GPU memory in use (after numba-cuda's deferred frees are carried out)."""
+    from numba import cuda
+    ctx = cuda.current_context()
+    if hasattr(ctx, "deallocations"):       # (the simulator has none)
+        ctx.deallocations.clear()
+    free, total = ctx.get_memory_info()
+    used = total - free
+    return int(used) if used == used else 0     # the simulator reports NaN
+
+
+def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
+            backend: str = "cpu") -> dict:
+    """Timings for one size in this process (call in a fresh process for memory figures).
+
+    On the CUDA backend the timers synchronise with the GPU (``Simulation.sync_timers``), the
+    stage breakdown is GPU time from CUDA events, "other" is the rest of the step's wall time
+    (host work and the GPU idle while the host prepares launches and reads reductions), and
+    the memory figure is GPU memory in use."""
+    import time
+
     from .simulation import Simulation
+    gpu = backend == "cuda"
     # compile everything on a tiny case first, then take the memory baseline
-    warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim))
+    t0 = time.perf_counter()
+    warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim, backend))
     warm.initialise()
     warm.step()
+    warm.backend.synchronize()
+    compile_s = time.perf_counter() - t0
     del warm
-    base = _rss_bytes()
-    sim = Simulation(_params(scheme, L_dx, threads, dim))
+    base = _device_bytes_in_use() if gpu else _rss_bytes()
+    sim = Simulation(_params(scheme, L_dx, threads, dim, backend))
+    sim.sync_timers = gpu
+    sim.backend.timing = gpu
     sim.initialise()
     n = sim.state.n
     sim.step()
-    stage_seconds = sim.backend.stage_seconds
 
     # every figure is measured inside real RK4 steps (stage arrays, cache state and
     # neighbour rebuilds as in production); step, neighbour and stage times are means over
     # the steps (a rebuild happens every few steps), the RHS time is the median per evaluation
-    steps = max(2 * repeats, 6, int(1e6 // n))   # >= ~1e6 particle-steps per figure
+    steps = max(2 * repeats, 6, int(PARTICLE_STEPS // n))   # >= ~1e6 particle-steps per figure
     per_step = []
     for _ in range(steps):
         t0 = dict(sim.timers)
-        s0 = dict(stage_seconds)
+        s0 = dict(sim.backend.stage_seconds)
         e0, b0 = sim.rhs_evals, sim.nlist.builds
         sim.step()
         per_step.append({k: sim.timers[k] - t0[k] for k in t0} |
                         {"rhs_evals": sim.rhs_evals - e0, "builds": sim.nlist.builds - b0,
                          "stages": {k: v - s0.get(k, 0.0)
-                                    for k, v in stage_seconds.items()}})
+                                    for k, v in sim.backend.stage_seconds.items()}})
     t_step = float(np.mean([p["step"] for p in per_step]))
     t_rhs = float(np.median([p["rhs"] / p["rhs_evals"] for p in per_step]))
     t_nbr = float(np.mean([p["neighbours"] for p in per_step]))
@@ -94,9 +123,10 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
     in_nbr = sum(v for k, v in kern.items() if k.startswith("neighbours."))
     stages = {"neighbours.sort_reorder": t_nbr * us - in_nbr} | kern
     stages["other"] = t_step * us - sum(stages.values())
-    peak = _peak_bytes() - base
+    peak = (_device_bytes_in_use() if gpu else _peak_bytes()) - base
     return {
         "scheme": scheme, "dim": dim, "L_dx": L_dx, "N": n, "threads": sim.threads,
+        "backend": sim.backend.describe(), "warm_up_compile_s": compile_s,
         "us_per_particle_rhs": t_rhs * us, "us_per_particle_step": t_step * us,
         "core_us_per_particle_rhs": t_rhs * us * sim.threads,
         "core_us_per_particle_step": t_step * us * sim.threads,
@@ -104,8 +134,9 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2) ->
         "stage_us_per_particle_per_step": stages,
         "neighbour_builds_per_step": builds_per_step,
         "neighbour_share_of_step": t_nbr / t_step,
-        "mean_neighbours": float(sim.nlist.count.mean()),
+        "mean_neighbours": float(sim.backend.to_host(sim.nlist.count).mean()),
         "peak_bytes_per_particle": peak / n,
+        "memory": "GPU memory in use" if gpu else "peak resident memory",
         "loadavg_1min": os.getloadavg()[0],
     }
 
@@ -116,7 +147,7 @@ def _short(stage: str) -> str:
 
 
 def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 2,
-              plot_path: str | None = None) -> list[dict]:
+              plot_path: str | None = None, backend: str = "cpu") -> list[dict]:
     """Run every (scheme, L/dx, threads) point in its own process; print a table, write the
     JSON document and the cost-per-particle plot."""
     import numba
@@ -130,7 +161,7 @@ def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 
             for thr in threads:
                 thr = thr or numba.config.NUMBA_NUM_THREADS
                 cmd = [sys.executable, "-m", "lesph.bench", scheme, str(L_dx), str(thr),
-                       str(repeats), str(dim)]
+                       str(repeats), str(dim), backend]
                 r = subprocess.run(cmd, capture_output=True, text=True)
                 if r.returncode != 0:
                     raise RuntimeError(f"benchmark worker failed for {scheme}, L/dx={L_dx}: "
@@ -145,7 +176,8 @@ def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 
                       f"{res['neighbour_builds_per_step']:>11.2f} "
                       f"{res['peak_bytes_per_particle']:>10.0f}   {st}", flush=True)
     from .rundir import versions
-    doc = {"benchmark": "lesph bench", "dim": dim, "schemes": list(schemes), "repeats": repeats,
+    doc = {"benchmark": "lesph bench", "backend": backend, "dim": dim, "schemes": list(schemes),
+           "repeats": repeats,
            "perturb_dx": PERTURB, "versions": versions(), "results": results}
     from .io import atomic_write_text
     atomic_write_text(json_path, json.dumps(doc, indent=2) + "\n")
@@ -183,4 +215,5 @@ def plot(results: list[dict], path: str) -> None:
 if __name__ == "__main__":
     scheme, L_dx, thr, rep, dim = (sys.argv[1], int(sys.argv[2]), int(sys.argv[3]),
                                    int(sys.argv[4]), int(sys.argv[5]))
-    print(json.dumps(measure(scheme, L_dx, thr, rep, dim)))
+    backend = sys.argv[6] if len(sys.argv) > 6 else "cpu"
+    print(json.dumps(measure(scheme, L_dx, thr, rep, dim, backend)))

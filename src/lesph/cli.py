@@ -55,7 +55,10 @@ def _parser() -> argparse.ArgumentParser:
                    help="2: 8x8 Taylor-Green array; 3: 3D Taylor-Green vortex (default 2)")
     b.add_argument("--sizes", default="150,300,600",
                    help="comma-separated L/dx values (N = (L/dx)^DIM); default 150,300,600")
-    b.add_argument("--threads", default="1,all", help="thread counts, e.g. 1,2 or 1,all")
+    b.add_argument("--threads", default="1,all", help="thread counts, e.g. 1,2 or 1,all "
+                   "(CPU backend)")
+    b.add_argument("--backend", default="cpu", choices=("cpu", "cuda"),
+                   help="where the kernels run (default cpu; cuda needs an NVIDIA GPU)")
     b.add_argument("--repeats", type=int, default=5, help="timed repetitions (median is kept)")
     b.add_argument("--json", default="bench.json", help="JSON output file")
     b.add_argument("--plot", help="cost-per-particle plot (PNG; default: the JSON name with "
@@ -119,6 +122,7 @@ def _raw_config(args) -> tuple[dict, str]:
 
 
 def cmd_run(args) -> int:
+    from .backends import BackendUnavailable
     from .config import ConfigError, parse_override
     from .io import CheckpointError
     from .runconfig import resolve
@@ -138,7 +142,7 @@ def cmd_run(args) -> int:
             out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
             print(f"lesph: {params['case']} with {params['scheme']} -> {out}", file=sys.stderr)
             sim = start(params, out, progress=progress, warm=True)
-    except (ConfigError, RunDirError, CheckpointError) as e:
+    except (ConfigError, RunDirError, CheckpointError, BackendUnavailable) as e:
         return _fail(str(e))
     except BlowUp as e:
         run_dir = Path(args.restart or out)
@@ -210,8 +214,18 @@ def cmd_bench(args) -> int:
         if s not in SCHEMES:
             return _fail(f"--scheme: unknown scheme {s!r}; available: "
                          f"{', '.join(sorted(SCHEMES))} or all")
+    if args.backend == "cuda":
+        from .backends import cuda
+        ok, why = cuda.device_status()
+        if not ok:
+            return _fail(f"--backend cuda cannot run here: {why}")
+        threads = [1]
     plot = args.plot or str(Path(args.json).with_suffix(".png"))
-    run_bench(schemes, sizes, threads, args.repeats, args.json, args.dim, plot)
+    try:
+        run_bench(schemes, sizes, threads, args.repeats, args.json, args.dim, plot,
+                  args.backend)
+    except (RuntimeError, OSError) as e:
+        return _fail(str(e))
     return 0
 
 

@@ -99,7 +99,7 @@ OUTPUT = {
 
 NUMERICS = {
     "backend": Param(str, "cpu", "where the particles live and the kernels run (lesph.backends)",
-                     choices=("cpu",)),
+                     choices=("cpu", "cuda")),
     "threads": Param(int, 0, "worker threads (0 = all cores)", lo=0),
     # 0.5: as fast per step as 1.0 with the vectorised pair loops, and a 1.5x smaller table
     # (benchmarks/README.md, "skin")

@@ -129,7 +129,7 @@ class Diagnostics:
         """The work arrays of one diagnostic for n particles (made on first use: a run that
         only checks its health carries no others)."""
         a = self._arrays.get(kind)
-        if a is None or a[0].shape[-1] != n:
+        if a is None or a[-1].shape[0] != n:       # the last field is (n,)
             be, d = self.backend, self.dim
             vec = (d, n)
             a = {"sums": lambda: SumsOut(be.empty(n), be.empty(n), be.empty(vec), be.empty(n),
@@ -162,7 +162,7 @@ class Diagnostics:
         be = self.backend
         n = x.shape[1]
         o = self._work("health", n)
-        lo, length, per = box.arrays()
+        lo, length, per = (be.constant(a) for a in box.arrays())
         be.launch(health_body(self.dim), n, HealthIn(x, u, rho, rho0, band, lo, length, per), o)
         if be.max(o.flag) <= OK:
             return None, ""

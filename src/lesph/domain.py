@@ -115,5 +115,5 @@ WrapOut = namedtuple("WrapOut", "x")
 
 def wrap(backend, box: Box, x) -> None:
     """Wrap device positions x (DIM, n) into the box, in place, on ``backend``."""
-    lo, length, per = box.arrays()
+    lo, length, per = (backend.constant(a) for a in box.arrays())
     backend.launch(wrap_body(box.dim), x.shape[1], WrapIn(x, lo, length, per), WrapOut(x))

@@ -166,8 +166,9 @@ def mls_to_grid(x: np.ndarray, V: np.ndarray, fields: np.ndarray, box: Box, Ng: 
     grid = be.empty(Ng ** dim)
     for c in range(f.shape[0]):
         be.launch(mls_body(dim), Ng ** dim,
-                  MLSIn(xd, Vd, be.to_device(f[c]), lo, L, per, float(R * R), 1.0 / (s * s),
-                        int(Ng), order, cell_start, nc), MLSOut(grid))
+                  MLSIn(xd, Vd, be.to_device(f[c]), be.constant(lo), be.constant(L),
+                        be.constant(per), float(R * R), 1.0 / (s * s), int(Ng), order,
+                        cell_start, be.constant(nc)), MLSOut(grid))
         out[c] = be.to_host(grid)
     # node g = i_x + Ng (i_y + Ng i_z): reshape in reversed axis order, then transpose to [x, y, z]
     grid = out.reshape((f.shape[0],) + (Ng,) * dim).transpose((0,) + tuple(range(dim, 0, -1)))

@@ -187,7 +187,8 @@ class NeighbourList:
                 self.nbr = be.empty((n, self.cap), dtype=np.int32)
                 self.count = be.empty(n, dtype=np.int32)
             be.launch(build_body(x.shape[0]), n,
-                      BuildIn(x, order, cell_start, coords, self.nc, self.length, self.per,
+                      BuildIn(x, order, cell_start, coords, be.constant(self.nc),
+                              be.constant(self.length), be.constant(self.per),
                               self.rc * self.rc), BuildOut(self.nbr, self.count))
             mx = int(be.max(self.count)) if n else 0
             if mx <= self.cap:
@@ -206,7 +207,7 @@ class NeighbourList:
         order, cell_start, coords = self.sort(x)
         n = x.shape[1]
         self.build(be.permute(x, order),
-                   (be.to_device(np.arange(n)), cell_start, be.permute(coords, order)))
+                   (be.arange(n), cell_start, be.permute(coords, order)))
         return order
 
     def valid(self, x) -> bool:
@@ -220,7 +221,8 @@ class NeighbourList:
         if self._d2 is None or self._d2.shape[0] != n:
             self._d2 = be.empty(n)
         be.launch(displacement_body(x.shape[0]), n,
-                  DisplacementIn(x, self.x_build, self.length, self.per), DisplacementOut(self._d2))
+                  DisplacementIn(x, self.x_build, be.constant(self.length), be.constant(self.per)),
+                  DisplacementOut(self._d2))
         return be.max(self._d2) < (0.5 * self.skin) ** 2
 
     def pairs(self) -> set[tuple[int, int]]:

@@ -36,8 +36,9 @@ def geometry(x, nlist, h) -> tuple:
     """Values of :data:`lesph.gather.GEOMETRY_FIELDS` for positions x on the table ``nlist``
     with smoothing length h."""
     R = kernel_radius(h)
-    return (x, nlist.nbr, nlist.count, nlist.length, nlist.per, float(h),
-            float(kernel_norm(x.shape[0], h)), float(R * R))
+    be = nlist.backend
+    return (x, nlist.nbr, nlist.count, be.constant(nlist.length), be.constant(nlist.per),
+            float(h), float(kernel_norm(x.shape[0], h)), float(R * R))
 
 
 @lru_cache(maxsize=None)

@@ -183,9 +183,10 @@ SERIES_INT = ("step", "neighbour_builds")
 
 # settings a restart may change: the schedule, the output, and the numerics that leave the
 # solution alone (the thread count: results are bitwise independent of it; the skin changes
-# which pairs are listed beyond R, not the pairs used)
+# which pairs are listed beyond R, not the pairs used; the backend changes the round-off only,
+# docs/numerics.md "CPU and GPU")
 RESTART_OVERRIDABLE = ("time.t_end", "time.max_steps", "output.", "numerics.threads",
-                       "numerics.neighbour_skin")
+                       "numerics.backend", "numerics.neighbour_skin")
 OVERRIDABLE_TEXT = (", ".join(o + "*" if o.endswith(".") else o for o in RESTART_OVERRIDABLE[:-1])
                     + " and " + RESTART_OVERRIDABLE[-1])
 

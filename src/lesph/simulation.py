@@ -80,6 +80,8 @@ class Simulation:
         # wall-time accounting (seconds) for lesph bench and the run summary
         self.timers = {"rhs": 0.0, "neighbours": 0.0, "step": 0.0}
         self.rhs_evals = 0
+        # wait for the device before reading a timer (benchmarks on an asynchronous backend)
+        self.sync_timers = False
 
     @property
     def threads(self) -> int:
@@ -109,14 +111,20 @@ class Simulation:
         neighbours of i close to i in memory)."""
         t0 = time.perf_counter()
         self.state.permute(self.nlist.reorder_and_build(self.state.x), self.backend)
+        if self.sync_timers:
+            self.backend.synchronize()
         self.timers["neighbours"] += time.perf_counter() - t0
 
     def _rhs(self, x, u, rho, table_checked=False):
         t0 = time.perf_counter()
         if not table_checked and not self.nlist.valid(x):
             self.nlist.build(x)
+        if self.sync_timers:
+            self.backend.synchronize()
         t1 = time.perf_counter()
         r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
+        if self.sync_timers:
+            self.backend.synchronize()
         self.rhs_evals += 1
         self.timers["neighbours"] += t1 - t0
         self.timers["rhs"] += time.perf_counter() - t1
@@ -173,6 +181,8 @@ class Simulation:
         else:
             self.scheme.after_step(self)
         self._check_health()
+        if self.sync_timers:
+            self.backend.synchronize()
         self.timers["step"] += time.perf_counter() - t0
 
     def _check_health(self) -> None:

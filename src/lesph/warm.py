@@ -59,7 +59,10 @@ def marker(params: dict) -> Path:
 
 
 def ensure(params: dict) -> None:
-    """Compile the kernels of ``params`` in a child process unless that was done already."""
+    """Compile the kernels of ``params`` in a child process unless that was done already
+    (CPU backend only: a GPU kernel runs the same code whether compiled or loaded)."""
+    if params["numerics"]["backend"] != "cpu":
+        return
     m = marker(params)
     if m.exists():
         return

@@ -1,16 +1,20 @@
 """Execution backends: the only modules that compile and launch bodies.
 
-``make(name, threads)`` builds the backend named by ``numerics.backend``.  Only ``"cpu"``
-exists today (:mod:`lesph.backends.cpu`); :mod:`lesph.backends.cuda` holds the kernel
-construction that compiles bodies for NVIDIA GPUs (used by the PTX test until the CUDA backend
-lands).
+``make(name, threads)`` builds the backend named by ``numerics.backend``: ``"cpu"``
+(:mod:`lesph.backends.cpu`, Numba threads) or ``"cuda"`` (:mod:`lesph.backends.cuda`, one
+NVIDIA GPU through numba-cuda, an optional dependency: ``pip install -e '.[gpu]'``).  Making a
+CUDA backend where no GPU can run raises :class:`BackendUnavailable` with the reason.
 """
 
 from __future__ import annotations
 
 from .base import Backend
 
-NAMES = ("cpu",)
+NAMES = ("cpu", "cuda")
+
+
+class BackendUnavailable(RuntimeError):
+    """The backend named cannot run on this machine (the message says why)."""
 
 
 def make(name: str = "cpu", threads: int | None = 0) -> Backend:
@@ -19,7 +23,13 @@ def make(name: str = "cpu", threads: int | None = 0) -> Backend:
     if name == "cpu":
         from .cpu import CpuBackend
         return CpuBackend(threads)
+    if name == "cuda":
+        from . import cuda
+        ok, why = cuda.device_status()
+        if not ok:
+            raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
+        return cuda.CudaBackend()
     raise ValueError(f"unknown backend {name!r}; available: {', '.join(NAMES)}")
 
 
-__all__ = ["Backend", "NAMES", "make"]
+__all__ = ["Backend", "BackendUnavailable", "NAMES", "make"]

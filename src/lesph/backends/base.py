@@ -59,6 +59,15 @@ class Backend(ABC):
     def to_host(self, a) -> np.ndarray:
         """A device array's values as a host NumPy array."""
 
+    @abstractmethod
+    def constant(self, a):
+        """A small host array of constants (box edges, periodic flags) as kernels take it;
+        a backend with a device memory copies each distinct value once."""
+
+    @abstractmethod
+    def arange(self, n: int):
+        """0, 1, ..., n-1 as an int64 device array."""
+
     # ------------------------------------------------------------------ kernels
     @abstractmethod
     def launch(self, body, n: int, P, O) -> None:
@@ -89,6 +98,13 @@ class Backend(ABC):
         Returns (order, cell_start, coords): particle indices cell after cell (within a cell in
         increasing index), the first slot of each cell (length ncell + 1), and each particle's
         integer cell coordinates (DIM, n)."""
+
+    def synchronize(self) -> None:
+        """Wait for every launched kernel (a no-op where launches are synchronous)."""
+
+    def describe(self) -> str:
+        """One line naming the backend and its device, for logs and benchmark records."""
+        return f"{self.name}, {self.threads} thread{'s' if self.threads != 1 else ''}"
 
     # ------------------------------------------------------------------ threads
     def set_threads(self, n: int) -> int:

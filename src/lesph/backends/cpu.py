@@ -186,6 +186,12 @@ class CpuBackend(Backend):
     def to_host(self, a):
         return np.asarray(a)
 
+    def constant(self, a):
+        return np.ascontiguousarray(a)
+
+    def arange(self, n):
+        return np.arange(n, dtype=np.int64)
+
     # kernels; the launch is synchronous, so the wall clock times it
     def launch(self, body, n, P, O) -> None:
         t0 = time.perf_counter()

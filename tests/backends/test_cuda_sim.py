@@ -1,0 +1,49 @@
+"""The CUDA backend on the numba-cuda simulator: ``tests/backends/cuda_checks.py`` in a child
+process with NUMBA_ENABLE_CUDASIM=1 (the simulator replaces numba.cuda for the whole process,
+so it cannot share this one, whose numba.cuda compiles real PTX).
+
+The child checks, on tiny cases: the cell sort and neighbour table equal the CPU's exactly; the
+reductions; one right-hand side of every scheme in 2D and 3D against the CPU backend and the
+dense NumPy references (1e-12); 5-step runs against the CPU (1e-11, every time-series column);
+two runs bitwise equal; a restart bitwise equal to an uninterrupted run.  ``pytest -s`` prints
+its parity table.
+"""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lesph.backends import cuda
+
+HERE = Path(__file__).resolve().parent
+ok, why = cuda.available()
+
+
+@pytest.mark.skipif(not ok, reason=f"numba-cuda is not installed ({why}); "
+                    "pip install -e '.[test]' installs it")
+def test_cuda_backend_on_the_simulator(tmp_path):
+    report = tmp_path / "parity.jsonl"
+    env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1", LESPH_CUDA_REPORT=str(report))
+    env.pop("LESPH_CUDA_CHECKS", None)
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+                        str(HERE / "cuda_checks.py")], cwd=HERE.parent, env=env,
+                       capture_output=True, text=True, timeout=1800)
+    assert r.returncode == 0, r.stdout[-4000:] + r.stderr[-2000:]
+    rows = [json.loads(line) for line in report.read_text().splitlines()]
+    worst: dict = {}
+    for row in rows:
+        if "rel" in row:
+            k = (row["check"], row["scheme"], row["dim"])
+            if row["rel"] >= worst.get(k, (-1.0, ""))[0]:
+                worst[k] = (row["rel"], row["output"])
+    print("\nCUDA backend (simulator) against the CPU backend and the dense references:")
+    for (check, scheme, dim), (v, out) in sorted(worst.items()):
+        print(f"  {check:<26} {scheme:<13} {dim}D  worst {v:.1e} ({out})")
+    checks = {row["check"] for row in rows}
+    assert {"cell sort and table", "one RHS, CUDA vs CPU", "one RHS, CUDA vs dense",
+            "two CUDA runs", "restart"} <= checks
+    assert len({k[1:] for k in worst if k[0] == "one RHS, CUDA vs CPU"}) == 8  # 4 schemes x 2D/3D
