@@ -3,7 +3,7 @@
 Not collected by a plain ``pytest`` (no GPU in CI): ``tests/backends/test_cuda_sim.py`` runs
 this module in a child process under the numba-cuda simulator (NUMBA_ENABLE_CUDASIM=1, tiny
 cases), and ``benchmarks/gpu/run.sh`` runs it on a real GPU with ``LESPH_CUDA_CHECKS=gpu``
-(the 150^2 packed Taylor-Green case, 100 steps).  ``LESPH_CUDA_REPORT=<file>`` appends one
+(runs on the 150^2 packed Taylor-Green case and the 32^3 Taylor-Green vortex, 100 steps).  ``LESPH_CUDA_REPORT=<file>`` appends one
 JSON line per measured difference (the parity table of the closing notes).
 
 Tolerances (relative to the largest value of each field):
@@ -44,9 +44,11 @@ def record(**row):
             f.write(json.dumps(row) + "\n")
 
 
-def rel(a, b) -> float:
+def rel(a, b, floor=0.0) -> float:
+    """max|a - b| / max(max|b|, floor); floor: the field's natural scale, for fields that are
+    round-off where they vanish in exact arithmetic (the shifting du on a lattice)."""
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    scale = np.abs(b).max()
+    scale = max(np.abs(b).max(), floor)
     return float(np.abs(a - b).max() / scale) if scale > 0 else float(np.abs(a).max())
 
 
@@ -109,7 +111,7 @@ def evaluate(name, dim, be, budget=True):
     return setup, params, (x, u, rho, m), out, sch
 
 
-@pytest.mark.parametrize("dim", [2] if GPU else [2, 3])
+@pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("name", SCHEME_NAMES)
 def test_one_rhs_equals_cpu_and_dense_reference(name, dim):
     setup, params, (x, u, rho, m), g, sch = evaluate(name, dim, GPU_BE)
@@ -157,24 +159,35 @@ def case_params(backend, name, dim, **over):
 
 
 def run_steps(backend, name, dim, **over):
+    """A run of max_steps steps; also returns every field of one right-hand side of the
+    initial state."""
     sim = Simulation(case_params(backend, name, dim, **over))
     sim.initialise()
+    st, be = sim.state, sim.backend
+    r = sim.scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist)
+    first = {k: be.to_host(v).copy() for k, v in sim.scheme.last.items() if hasattr(v, "shape")}
+    first["power"] = np.asarray(r.power)
     for _ in range(sim.tp["max_steps"]):
         sim.step()
     sim.record()
-    be = sim.backend
     state_ = {f: be.to_host(getattr(sim.state, f)) for f in ("x", "u", "rho", "id")}
-    return sim, state_
+    return sim, state_, first
 
 
-RUNS = ([("ql_delta_les", 2), ("sps", 2)] if GPU else
+RUNS = ([("ql_delta_les", 2), ("sps", 2), ("ql_delta_les", 3)] if GPU else
         [(s, 2) for s in SCHEME_NAMES] + [("ql_delta_les", 3)])
 
 
 @pytest.mark.parametrize("name,dim", RUNS)
 def test_run_equals_cpu(name, dim):
-    gs, g = run_steps("cuda", name, dim)
-    cs, c = run_steps("cpu", name, dim)
+    gs, g, g1 = run_steps("cuda", name, dim)
+    cs, c, c1 = run_steps("cpu", name, dim)
+    # du vanishes on the unperturbed lattice of the 3D case: on the scale of U there
+    first = {k: rel(g1[k], c1[k], gs.setup.U if k == "du" else 0.0) for k in g1 if g1[k].size}
+    for k, v in first.items():
+        record(check="one RHS of the case, CUDA vs CPU", scheme=name, dim=dim, N=gs.state.n,
+               output=k, rel=v)
+    assert max(first.values()) < TOL_RHS, {k: v for k, v in first.items() if v > TOL_RHS}
     assert np.array_equal(g["id"], c["id"]), "same particle order (same cell sorts)"
     errs = {f: rel(g[f], c[f]) for f in ("x", "u", "rho")}
     cols = gs.series_columns()
@@ -199,8 +212,8 @@ def test_run_equals_cpu(name, dim):
 
 
 def test_two_runs_are_bitwise_identical():
-    _, a = run_steps("cuda", "ql_delta_les", 2, steps=20 if GPU else 4)
-    _, b = run_steps("cuda", "ql_delta_les", 2, steps=20 if GPU else 4)
+    _, a, _ = run_steps("cuda", "ql_delta_les", 2, steps=20 if GPU else 4)
+    _, b, _ = run_steps("cuda", "ql_delta_les", 2, steps=20 if GPU else 4)
     for f in a:
         assert np.array_equal(a[f], b[f]), f
     record(check="two CUDA runs", scheme="ql_delta_les", dim=2, bitwise=True)

@@ -1,5 +1,6 @@
 """Every body compiles to PTX for compute capability 9.0 with numba-cuda, with no ``call``
-instruction: every physics function, vector helper and the pair loop are inlined.
+instruction: every physics function, vector helper and the pair loop are inlined; and so does
+every kernel of the CUDA backend itself (reductions, cell sort, permutations).
 
 No GPU is needed: numba-cuda compiles through the NVVM library of the CUDA toolkit wheels
 (``pip install -e '.[test]'`` installs them).  The bodies are collected by running every
@@ -132,3 +133,22 @@ def test_call_detector_sees_a_call():
     text = cuda.ptx(printing, nb.typeof(In(a)), nb.typeof(Out(a)))
     assert any("vprintf" in c for c in cuda.calls(text))
     gather.REGISTRY.pop(printing.key)
+
+
+@pytest.mark.skipif(not ok, reason=f"numba-cuda cannot compile PTX here ({why})")
+def test_backend_kernels_compile_to_ptx_without_calls():
+    """The CUDA backend's own kernels (reductions, cell sort, permutations, fills), with the
+    types it launches them with."""
+    from numba import cuda as nbcuda
+
+    from lesph.backends import cuda_kernels
+    failures = {}
+    sigs = cuda_kernels.launch_signatures()
+    for name, f, sig in sigs:
+        text, _ = nbcuda.compile_ptx(f, sig, cc=(9, 0))
+        assert ".target sm_90" in text, name
+        if cuda.calls(text):
+            failures[name] = cuda.calls(text)[:3]
+    print(f"\n{len(sigs)} backend kernels compiled to PTX for sm_90; with call instructions: "
+          f"{len(failures)}")
+    assert len(sigs) >= 20 and failures == {}

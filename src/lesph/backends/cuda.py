@@ -130,8 +130,62 @@ def _simulated_body(body):
 
 @lru_cache(maxsize=None)
 def kernel(body):
-    """The compiled (lazily, per argument types) kernel of a body."""
-    return _cuda().jit(kernel_function(body), fastmath=FASTMATH)
+    """The compiled (lazily, per argument types) kernel of a body, cached on disk."""
+    d = _cuda().jit(kernel_function(body), fastmath=FASTMATH)
+    if not simulator():
+        cache = _keyed_cache_class()
+        if cache is not None:
+            d._cache = cache(d.py_func, body.key)
+    return d
+
+
+@lru_cache(maxsize=None)
+def _keyed_cache_class():
+    """numba-cuda's kernel cache with an explicit key, as the CPU launchers' (the kernel is a
+    closure over the body, which numba-cuda would key by pickling it with a per-process id, so
+    it would never hit).  A cache that fails to load or save is a miss, never an error.  None
+    where this numba-cuda has no such cache."""
+    try:
+        import hashlib
+
+        import numba_cuda
+        from numba.cuda.core.caching import IndexDataCacheFile
+        from numba.cuda.dispatcher import CUDACache
+
+        from .cpu import SOURCE_HASH
+    except Exception:
+        return None
+
+    class KeyedCudaCache(CUDACache):
+        def __init__(self, py_func, key):
+            super().__init__(py_func)
+            self._digest = hashlib.sha256(key.encode()).hexdigest()
+            base = f"{self._impl.filename_base}-{self._digest[:20]}"
+            self._cache_file = IndexDataCacheFile(
+                cache_path=self._cache_path, filename_base=base,
+                source_stamp=self._impl.locator.get_source_stamp())
+            self._launch_config_marker_path = f"{self._cache_path}/{base}.lcs"
+
+        def _index_key(self, sig, codegen):
+            key = (sig, codegen.magic_tuple(), numba_cuda.__version__,
+                   (self._digest, SOURCE_HASH))
+            if self._launch_config_key is not None:
+                key += (("launch_config", self._launch_config_key),)
+            return key
+
+        def load_overload(self, sig, target_context):
+            try:
+                return super().load_overload(sig, target_context)
+            except Exception:
+                return None
+
+        def save_overload(self, sig, data):
+            try:
+                super().save_overload(sig, data)
+            except Exception:
+                pass
+
+    return KeyedCudaCache
 
 
 def ptx(body, P_type, O_type, cc=(9, 0)) -> str:

@@ -230,3 +230,33 @@ def sort_cells_kernel(start, ncell, order):
                 k -= 1
             order[k + 1] = v
         c += stride
+
+
+def launch_signatures(reduce_threads=256, reduce_items=16, scan_threads=1024):
+    """(name, Python kernel function, argument types) of every kernel above as the backend
+    launches it (its dtypes and layouts), for the PTX check of the test suite."""
+    from numba import types as t
+    f64, i64, i32, i8 = t.float64, t.int64, t.int32, t.int8
+    v = lambda dt: t.Array(dt, 1, "C")
+    m = lambda dt: t.Array(dt, 2, "C")
+    out = []
+    for op in ("sum", "max", "min"):
+        for integer, dt in ((False, f64), (True, i8), (True, i32), (True, i64)):
+            if op == "sum" and integer:
+                continue
+            acc = i64 if integer else f64
+            out.append((f"reduce[{op},{dt}]", reduce_kernel(op, integer, reduce_threads,
+                                                          reduce_items).py_func,
+                        (v(dt), i64, i64, i64, i64, v(acc))))
+    for dim in (2, 3):
+        out.append((f"norm[{dim}]", norm_kernel(dim).py_func, (m(f64), i64, v(f64))))
+        out.append((f"cell[{dim}]", cell_kernel(dim).py_func,
+                    (m(f64), v(f64), v(f64), v(i64), i64, m(i64), v(i64), v(i64))))
+    for dt in (f64, i64, i32):
+        out.append((f"fill[{dt}]", fill_kernel.py_func, (v(dt), i64, i64)))
+        out.append((f"permute[{dt}]", permute_kernel.py_func, (m(dt), v(i64), i64, i64, m(dt))))
+    out += [("arange", arange_kernel.py_func, (v(i64), i64)),
+            ("scan", scan_kernel(scan_threads).py_func, (v(i64), i64, v(i64))),
+            ("scatter", scatter_kernel.py_func, (v(i64), i64, v(i64), v(i64))),
+            ("sort_cells", sort_cells_kernel.py_func, (v(i64), i64, v(i64)))]
+    return out
