@@ -186,8 +186,8 @@ BAD_INPUTS = [
                                         "--set", "taylor_green.allow_high_mach=false"],
      ["taylor_green.Ma", "allow_high_mach"], {}),
     ("unknown-scheme", None, ["--set", "scheme=foo"], ["unknown scheme 'foo'", "delta_sph"], {}),
-    ("unknown-backend", None, ["--set", "numerics.backend=cuda"],
-     ["numerics.backend", "['cpu']", "'cuda'"], {}),
+    ("unknown-backend", None, ["--set", "numerics.backend=opencl"],
+     ["numerics.backend", "['cpu', 'cuda']", "'opencl'"], {}),
     ("packed-with-perturb", None, ["--set", "taylor_green.start=packed",
                                    "--set", "taylor_green.perturb=0.2"],
      ["taylor_green.perturb", "lattice start only"], {}),
@@ -580,3 +580,18 @@ def test_cases_lists_every_case_and_scheme_as_toml(tmp_path):
     for name, c in {**CASES, **SCHEMES}.items():
         assert doc[name] == {k: p.default for k, p in c.PARAMS.items()}, name
     assert '#   sets scheme = "ql_delta_les" unless given' in r.stdout
+
+
+def test_cuda_backend_without_a_gpu_is_one_line_exit_2(tmp_path):
+    """numerics.backend = cuda (and lesph bench --backend cuda) where no GPU can run: one line,
+    exit 2, nothing written (CI machines have no GPU; on one that has, there is nothing to
+    refuse)."""
+    probe = run_cli([], tmp_path, "from lesph.backends import cuda; print(cuda.device_status())")
+    if probe.stdout.startswith("(True"):
+        pytest.skip(f"a GPU can run here: {probe.stdout.strip()}")
+    r = run_cli(["run", *TINY, "--set", "numerics.backend=cuda", "--out", "OUT"], tmp_path)
+    error_line(r, has=("numerics.backend = 'cuda' cannot run here",))
+    assert not (tmp_path / "OUT").exists() and not (tmp_path / "runs").exists()
+    r = run_cli(["bench", "--backend", "cuda", "--sizes", "24"], tmp_path)
+    error_line(r, has=("--backend cuda cannot run here",))
+    assert not (tmp_path / "bench.json").exists()

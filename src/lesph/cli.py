@@ -122,7 +122,7 @@ def _raw_config(args) -> tuple[dict, str]:
 
 
 def cmd_run(args) -> int:
-    from .backends import BackendUnavailable
+    from .backends import BackendUnavailable, require
     from .config import ConfigError, parse_override
     from .io import CheckpointError
     from .runconfig import resolve
@@ -139,6 +139,7 @@ def cmd_run(args) -> int:
         else:
             raw, label = _raw_config(args)
             params = resolve(raw)
+            require(params["numerics"]["backend"])
             out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
             print(f"lesph: {params['case']} with {params['scheme']} -> {out}", file=sys.stderr)
             sim = start(params, out, progress=progress, warm=True)

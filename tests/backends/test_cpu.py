@@ -71,5 +71,5 @@ def test_threads_and_unknown_backend():
     assert make("cpu", None).threads == 1          # None keeps the process's setting
     be.set_threads(0)
     assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
-    with pytest.raises(ValueError, match="unknown backend 'cuda'; available: cpu"):
-        make("cuda")
+    with pytest.raises(ValueError, match="unknown backend 'opencl'; available: cpu, cuda"):
+        make("opencl")

@@ -17,6 +17,16 @@ class BackendUnavailable(RuntimeError):
     """The backend named cannot run on this machine (the message says why)."""
 
 
+def require(name: str) -> None:
+    """Raise :class:`BackendUnavailable` (the message says why) unless backend ``name`` can
+    run on this machine."""
+    if name == "cuda":
+        from . import cuda
+        ok, why = cuda.device_status()
+        if not ok:
+            raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
+
+
 def make(name: str = "cpu", threads: int | None = 0) -> Backend:
     """The backend ``name`` with ``threads`` worker threads (0: all cores; None: leave the
     process's setting as it is)."""
@@ -24,12 +34,10 @@ def make(name: str = "cpu", threads: int | None = 0) -> Backend:
         from .cpu import CpuBackend
         return CpuBackend(threads)
     if name == "cuda":
-        from . import cuda
-        ok, why = cuda.device_status()
-        if not ok:
-            raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
-        return cuda.CudaBackend()
+        require(name)
+        from .cuda import CudaBackend
+        return CudaBackend()
     raise ValueError(f"unknown backend {name!r}; available: {', '.join(NAMES)}")
 
 
-__all__ = ["Backend", "BackendUnavailable", "NAMES", "make"]
+__all__ = ["Backend", "BackendUnavailable", "NAMES", "make", "require"]
