@@ -285,7 +285,7 @@ class CudaBackend(Backend):
 
     def _fill(self, a, value):
         flat = a.reshape(a.size)
-        self.k.fill_kernel[self._grid(a.size), self.threads_per_block](flat, a.size, value)
+        self.k.fill_kernel[self._grid(a.size), self.threads_per_block](flat, a.size, value, 0)
 
     def copy(self, a):
         b = self._c.device_array(a.shape, dtype=a.dtype)
@@ -300,7 +300,7 @@ class CudaBackend(Backend):
     def arange(self, n: int):
         a = self.empty(n, np.int64)
         if n:
-            self.k.arange_kernel[self._grid(n), self.threads_per_block](a, n)
+            self.k.fill_kernel[self._grid(n), self.threads_per_block](a, n, 0, 1)
         return a
 
     def permute(self, a, order):

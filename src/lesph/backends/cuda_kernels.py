@@ -118,21 +118,12 @@ def norm_kernel(DIM: int):
 
 
 @cuda.jit
-def fill_kernel(a, n, value):
-    """a[q] = value, q < n (a flat)."""
+def fill_kernel(a, n, value, step):
+    """a[i] = value + step i, i < n (a flat): a fill (step 0) or a range (value 0, step 1)."""
     i = cuda.grid(1)
     stride = cuda.gridsize(1)
     while i < n:
-        a[i] = value
-        i += stride
-
-
-@cuda.jit
-def arange_kernel(a, n):
-    i = cuda.grid(1)
-    stride = cuda.gridsize(1)
-    while i < n:
-        a[i] = i
+        a[i] = value + step * i
         i += stride
 
 
@@ -253,10 +244,9 @@ def launch_signatures(reduce_threads=256, reduce_items=16, scan_threads=1024):
         out.append((f"cell[{dim}]", cell_kernel(dim).py_func,
                     (m(f64), v(f64), v(f64), v(i64), i64, m(i64), v(i64), v(i64))))
     for dt in (f64, i64, i32):
-        out.append((f"fill[{dt}]", fill_kernel.py_func, (v(dt), i64, i64)))
+        out.append((f"fill[{dt}]", fill_kernel.py_func, (v(dt), i64, i64, i64)))
         out.append((f"permute[{dt}]", permute_kernel.py_func, (m(dt), v(i64), i64, i64, m(dt))))
-    out += [("arange", arange_kernel.py_func, (v(i64), i64)),
-            ("scan", scan_kernel(scan_threads).py_func, (v(i64), i64, v(i64))),
+    out += [("scan", scan_kernel(scan_threads).py_func, (v(i64), i64, v(i64))),
             ("scatter", scatter_kernel.py_func, (v(i64), i64, v(i64), v(i64))),
             ("sort_cells", sort_cells_kernel.py_func, (v(i64), i64, v(i64)))]
     return out
