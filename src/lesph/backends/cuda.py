@@ -211,6 +211,41 @@ def calls(ptx_text: str) -> list[str]:
     return out
 
 
+def _serialise_simulator_shared_arrays() -> None:
+    """Make the simulator's ``cuda.shared.array`` thread-safe.
+
+    numba-cuda's simulator keys a block's shared arrays by the calling source line and creates
+    one on the first call, without a lock: two threads that both find none each make their
+    own, and the block's tree reduction then combines partials a thread never sees (seen here
+    as a wrong max of rho in one run of the simulator checks).  The allocation is done here
+    under a lock, with the simulator's own keying, for the static arrays lesph's kernels use."""
+    import threading
+    import traceback
+
+    from numba.core import types
+    from numba.np import numpy_support
+    from numba.cuda.simulator import kernelapi
+    cls = kernelapi.FakeCUDAShared
+    if getattr(cls, "_lesph_serialised", False):
+        return
+    original, lock = cls.array, threading.Lock()
+
+    def array(self, shape, dtype, alignment=None):
+        if shape == 0 or alignment is not None:
+            return original(self, shape, dtype, alignment)
+        if isinstance(dtype, types.Type):
+            dtype = numpy_support.as_dtype(dtype)
+        caller = tuple(traceback.extract_stack(sys._getframe())[-2][0:2])
+        with lock:
+            res = self._allocations.get(caller)
+            if res is None:
+                res = self._allocations[caller] = np.empty(shape, dtype)
+        return res
+
+    cls.array = array
+    cls._lesph_serialised = True
+
+
 class CudaBackend(Backend):
     """Device arrays of numba-cuda; bodies as kernels, one thread per item.
 
@@ -240,6 +275,7 @@ class CudaBackend(Backend):
             self.threads_per_block, self.max_blocks = 4, 2
             self.reduce_threads, self.reduce_items = 4, 256
             sys.setswitchinterval(min(sys.getswitchinterval(), 1e-4))
+            _serialise_simulator_shared_arrays()
         else:
             self.threads_per_block, self.max_blocks = 128, 1 << 20
             self.reduce_threads, self.reduce_items = 256, 16
