@@ -17,14 +17,16 @@ class BackendUnavailable(RuntimeError):
     """The backend named cannot run on this machine (the message says why)."""
 
 
-def require(name: str) -> None:
-    """Raise :class:`BackendUnavailable` (the message says why) unless backend ``name`` can
-    run on this machine."""
+def require(name: str) -> str:
+    """The device backend ``name`` would run on (one line; "" for the CPU); raises
+    :class:`BackendUnavailable`, whose message says why, where it cannot run here."""
     if name == "cuda":
         from . import cuda
         ok, why = cuda.device_status()
         if not ok:
             raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
+        return why
+    return ""
 
 
 def make(name: str = "cpu", threads: int | None = 0) -> Backend:
@@ -34,8 +36,7 @@ def make(name: str = "cpu", threads: int | None = 0) -> Backend:
         from .cpu import CpuBackend
         return CpuBackend(threads)
     if name == "cuda":
-        require(name)
-        from .cuda import CudaBackend
+        from .cuda import CudaBackend       # raises BackendUnavailable where it cannot run
         return CudaBackend()
     raise ValueError(f"unknown backend {name!r}; available: {', '.join(NAMES)}")
 

@@ -258,11 +258,8 @@ class CudaBackend(Backend):
 
     def __init__(self, threads: int | None = 0):
         super().__init__()
-        ok, why = device_status()
-        if not ok:
-            from . import BackendUnavailable
-            raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
-        self.device = why
+        from . import require
+        self.device = require("cuda")
         self.sim = simulator()
         c = _cuda()
         from . import cuda_kernels as ck
@@ -425,14 +422,17 @@ class CudaBackend(Backend):
         return self._reduce(flat, cols, rows, 1, cols, "sum")
 
     def max(self, a) -> float:
-        r = self._reduce(a.reshape(a.size), 1, a.size, 0, 1, "max")[0]
-        return -math.inf if a.size == 0 else (int(r) if np.issubdtype(a.dtype, np.integer)
-                                              else float(r))
+        return self._extreme(a, "max", -math.inf)
 
     def min(self, a) -> float:
-        r = self._reduce(a.reshape(a.size), 1, a.size, 0, 1, "min")[0]
-        return math.inf if a.size == 0 else (int(r) if np.issubdtype(a.dtype, np.integer)
-                                             else float(r))
+        return self._extreme(a, "min", math.inf)
+
+    def _extreme(self, a, op: str, empty: float):
+        """max or min over all elements (int for an integer array; ``empty`` for no element)."""
+        if a.size == 0:
+            return empty
+        r = self._reduce(a.reshape(a.size), 1, a.size, 0, 1, op)[0]
+        return int(r) if np.issubdtype(a.dtype, np.integer) else float(r)
 
     def max_norm(self, v) -> float:
         dim, n = v.shape
