@@ -6,9 +6,13 @@
     lesph report RUN_DIR ... [--out DIR] [--figures spectra,budget,pressure,histories]
     lesph bench [--sizes 150,300,600] [--json FILE]
 
-CASE is a built-in case name (``lesph cases`` lists them) or a TOML file.  Errors in the input
-print one line ``lesph: error: ...`` and exit with status 2; a run that blows up exits with 3
-after keeping its last good checkpoint.
+CASE is a built-in case name (``lesph cases`` lists them) or a TOML file.  Every failure prints
+one line ``lesph: error: ...``; the exit status says which:
+
+    2    bad input (parameters, run directory, checkpoint, backend)
+    3    the run blew up (its last good checkpoint is kept)
+    4    an output file could not be written (full disk, quota): the previous files are intact
+    130  stopped by SIGINT, 143 stopped by SIGTERM, after writing a checkpoint (128 + signal)
 """
 
 from __future__ import annotations
@@ -22,6 +26,7 @@ from pathlib import Path
 
 EXIT_USAGE = 2
 EXIT_BLOWUP = 3
+EXIT_OUTPUT = 4
 
 
 def _fail(msg: str, code: int = EXIT_USAGE):
@@ -126,25 +131,35 @@ def cmd_run(args) -> int:
     from .config import ConfigError, parse_override
     from .io import CheckpointError
     from .runconfig import resolve
-    from .rundir import RunDir, RunDirError, restart, start
+    from .rundir import OutputError, RunDir, RunDirError, restart, start
     from .simulation import BlowUp
+    from .stop import Interrupted, StopRequests
     progress = not args.quiet
     try:
         out = None
-        if args.restart:
-            if args.case or args.out:
-                return _fail("--restart takes no CASE or --out: the run directory has both")
-            overrides = dict(parse_override(s) for s in args.set)
-            sim = restart(args.restart, overrides, progress=progress, warm=True)
-        else:
-            raw, label = _raw_config(args)
-            params = resolve(raw)
-            require(params["numerics"]["backend"])
-            out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
-            print(f"lesph: {params['case']} with {params['scheme']} -> {out}", file=sys.stderr)
-            sim = start(params, out, progress=progress, warm=True)
+        with StopRequests() as stop:
+            if args.restart:
+                if args.case or args.out:
+                    return _fail("--restart takes no CASE or --out: the run directory has both")
+                overrides = dict(parse_override(s) for s in args.set)
+                sim = restart(args.restart, overrides, progress=progress, warm=True, stop=stop)
+            else:
+                raw, label = _raw_config(args)
+                params = resolve(raw)
+                require(params["numerics"]["backend"])
+                out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
+                print(f"lesph: {params['case']} with {params['scheme']} -> {out}",
+                      file=sys.stderr)
+                sim = start(params, out, progress=progress, warm=True, stop=stop)
     except (ConfigError, RunDirError, CheckpointError, BackendUnavailable) as e:
         return _fail(str(e))
+    except OutputError as e:
+        return _fail(f"{e}; the previous snapshot and checkpoint are intact", EXIT_OUTPUT)
+    except Interrupted as e:
+        run_dir = args.restart or out
+        tail = (f"checkpoint {e.checkpoint} written; continue with lesph run --restart {run_dir}"
+                if e.checkpoint else "the last checkpoint is kept")
+        return _fail(f"{e}; {tail}", e.status)
     except BlowUp as e:
         run_dir = Path(args.restart or out)
         kept = RunDir(run_dir).checkpoint_paths()

@@ -91,6 +91,8 @@ OUTPUT = {
     "checkpoint_every": Param(float, 0.0, "simulated time between HDF5 checkpoints "
                               "(0 = last only)", lo=0.0),
     "checkpoint_every_steps": Param(int, 0, "steps between checkpoints (0 = off)", lo=0),
+    "checkpoint_every_wall": Param(float, 0.0, "wall-clock seconds between checkpoints, e.g. "
+                                   "1800 under a batch time limit (0 = off)", lo=0.0),
     "checkpoint_keep": Param(int, 2, "number of most recent checkpoints kept", lo=1),
     "series_every": Param(int, 1, "steps between rows of the time-series CSV", lo=1),
     "log_every": Param(float, 10.0, "wall seconds between log lines when not on a terminal",

@@ -10,14 +10,19 @@ Layout::
     RUN/particles/snap_NNNNN.vtp
     RUN/checkpoints/ckpt_SSSSSSSS.h5   HDF5 restart files (the last ``checkpoint_keep``)
 
-Every file is written atomically (temporary name, then rename).  A restart continues bitwise
+Every file is written atomically (temporary name, then rename).  A write that fails (a full
+disk, a quota, a vanished directory) raises :class:`OutputError` naming the file: nothing is
+left under a final name half-written, and the previous snapshot and checkpoint stay readable.  A restart continues bitwise
 identically to a run that was never stopped: the checkpoint holds the state and the positions the
 neighbour table was last built from, and the table is rebuilt from those.
 """
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import json
+import os
 import platform
 import sys
 from pathlib import Path
@@ -31,6 +36,32 @@ from .particles import Particles
 
 class RunDirError(RuntimeError):
     """A run directory cannot be created, written or restarted from."""
+
+
+class OutputError(RuntimeError):
+    """An output file of a running simulation could not be written (one-line message)."""
+
+
+def reason(e: BaseException) -> str:
+    """A one-line reason for a failed write: the OS's words for its error number."""
+    if isinstance(e, OSError) and e.errno is not None:
+        return os.strerror(e.errno)
+    text = " ".join(str(e).split())
+    # h5py reports a failed write of the file object it writes through in its own words
+    if "No space left" in text:
+        return os.strerror(errno.ENOSPC)
+    return text or type(e).__name__
+
+
+@contextlib.contextmanager
+def writing(path):
+    """Turn any failure of the write of ``path`` into :class:`OutputError`."""
+    try:
+        yield
+    except (OSError, RuntimeError) as e:   # h5py raises RuntimeError for some failed writes
+        if isinstance(e, OutputError):
+            raise
+        raise OutputError(f"cannot write {path}: {reason(e)}") from None
 
 
 def step_of(path: Path) -> int:
@@ -91,14 +122,18 @@ class RunDir:
             rel = name
             fields = sim.state_fields()
         path = self.path / rel
-        io.write_vtp(path, be.to_host(sim.state.x), fields, time=sim.t)
+        with writing(path):
+            io.write_vtp(path, be.to_host(sim.state.x), fields, time=sim.t)
         if name is None:
-            self.pvd.add(sim.t, rel)
+            with writing(self.pvd.path):
+                self.pvd.add(sim.t, rel)
             sim.snapshot_index += 1
         return path
 
     def write_series(self, sim) -> None:
-        io.write_csv(self.path / "timeseries.csv", sim.series_columns(), sim.series)
+        path = self.path / "timeseries.csv"
+        with writing(path):
+            io.write_csv(path, sim.series_columns(), sim.series)
 
     def checkpoint_paths(self) -> list[Path]:
         """Checkpoint files, oldest step first."""
@@ -118,7 +153,8 @@ class RunDir:
                  "n_series": len(sim.series), "wall_s": sim.wall(), "params": sim.params,
                  "lesph": __version__, "q_filter": sim.q_filter,
                  "E0": np.nan if sim.E0 is None else sim.E0}
-        io.write_checkpoint(path, arrays, attrs)
+        with writing(path):
+            io.write_checkpoint(path, arrays, attrs)
         for old in self.checkpoint_paths()[: -sim.op["checkpoint_keep"]]:
             if old != path:
                 old.unlink(missing_ok=True)
@@ -174,7 +210,8 @@ class RunDir:
                 sim.series = [[int(v) if c in SERIES_INT else v for c, v in zip(cols, r)]
                               for r in rows[:n_series]]
             self.pvd = io.PVDIndex(self.path / "particles.pvd")
-            self.pvd.truncate_after(sim.t)
+            with writing(self.pvd.path):
+                self.pvd.truncate_after(sim.t)
         except (ValueError, IndexError) as e:
             raise RunDirError(f"cannot restart: {e}") from None
 
@@ -209,23 +246,25 @@ def changed_keys(old: dict, new: dict, prefix: str = "") -> list[str]:
     return out
 
 
-def start(params: dict, run_dir, progress=True, warm=False):
+def start(params: dict, run_dir, progress=True, warm=False, stop=None):
     """Create a run directory, initialise and run; returns the Simulation.  ``warm``: compile
-    the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does."""
+    the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does; ``stop``:
+    the :class:`lesph.stop.StopRequests` the time loop looks at."""
     from .simulation import Simulation
     if warm:
         from .warm import ensure
         ensure(params)
     sim = Simulation(params, run_dir)
+    sim.stop = stop
     sim.out.create(params)
     sim.initialise()
     sim.run(progress=progress)
     return sim
 
 
-def restart(run_dir, overrides: dict | None = None, progress=True, warm=False):
-    """Continue the run in ``run_dir`` from its last readable checkpoint (``warm`` as for
-    :func:`start`)."""
+def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, stop=None):
+    """Continue the run in ``run_dir`` from its last readable checkpoint (``warm`` and ``stop``
+    as for :func:`start`)."""
     from .config import load_toml, set_dotted
     from .runconfig import resolve
     from .simulation import Simulation
@@ -245,6 +284,7 @@ def restart(run_dir, overrides: dict | None = None, progress=True, warm=False):
         from .warm import ensure
         ensure(params)
     sim = Simulation(params, d)
+    sim.stop = stop
     out = sim.out
     cks = out.checkpoint_paths() if (d / "checkpoints").is_dir() else []
     if not cks:
@@ -267,6 +307,7 @@ def restart(run_dir, overrides: dict | None = None, progress=True, warm=False):
     # unreadable newer checkpoints are kept aside (not deleted, not mistaken for the latest)
     for ck in bad:
         ck.rename(ck.with_name(ck.name + ".corrupt"))
-    io.atomic_write_text(d / "params.toml", dumps_toml(params))
+    with writing(d / "params.toml"):
+        io.atomic_write_text(d / "params.toml", dumps_toml(params))
     sim.run(progress=progress)
     return sim

@@ -21,10 +21,13 @@ from .domain import wrap
 from .integrators import RK4
 from .kernels import kernel_radius
 from .neighbours import NeighbourList
+from .parallel import comm
 from .particles import Particles
 from .progress import Progress
 from .schedule import TIME_TOL, StepSchedule, TimeSchedule
 from .schemes import SCHEMES
+from .stop import NAMES as SIGNAL_NAMES
+from .stop import Interrupted
 
 
 class BlowUp(RuntimeError):
@@ -67,6 +70,7 @@ class Simulation:
         self.cfl = {"acoustic": self.tp["cfl_acoustic"], "viscous": self.tp["cfl_viscous"],
                     "force": self.tp["cfl_force"]}
         self.out = RunDir(run_dir) if run_dir is not None else None
+        self.comm = comm()
         self.state: Particles | None = None
         self.t = 0.0
         self.step_count = 0
@@ -82,6 +86,8 @@ class Simulation:
         self.rhs_evals = 0
         # wait for the device before reading a timer (benchmarks on an asynchronous backend)
         self.sync_timers = False
+        # the signal flags the loop looks at after every step (lesph run installs them)
+        self.stop = None
 
     @property
     def threads(self) -> int:
@@ -252,6 +258,16 @@ class Simulation:
         """Wall seconds spent on this run, restarts included."""
         return self.wall_offset + time.perf_counter() - self._wall0
 
+    def _interrupted(self, signum: int, written: bool):
+        """Stop after a signal: checkpoint (unless this step just wrote one) and raise
+        :class:`lesph.stop.Interrupted`."""
+        path = None
+        if self.out:
+            path = (self.out.checkpoint_paths()[-1] if written else
+                    self.out.write_checkpoint(self))
+        raise Interrupted(signum, f"stopped by {SIGNAL_NAMES[signum]} at t = {self.t:.6g}, "
+                                  f"step {self.step_count}", path)
+
     # ------------------------------------------------------------------ main loop
     def run(self, progress: bool = True) -> None:
         """Advance to time.t_end (or time.max_steps), writing outputs on their schedules."""
@@ -265,6 +281,8 @@ class Simulation:
                 out.write_series(self)
         bar = Progress(self.t, t_end, self.op["log_every"], enabled=progress)
         eps = TIME_TOL * t_end
+        wall_every = self.op["checkpoint_every_wall"]
+        last_checkpoint = time.perf_counter()
         try:
             while self.t < t_end - eps and (max_steps == 0 or self.step_count < max_steps):
                 try:
@@ -278,6 +296,9 @@ class Simulation:
                     self.record()
                 checkpoint = (self.checkpoints.due(self.t, eps)
                               or self.checkpoint_steps.due(self.step_count))
+                # the wall clock differs between ranks: any rank whose interval is up decides
+                checkpoint |= self.comm.any(
+                    wall_every > 0 and time.perf_counter() - last_checkpoint >= wall_every)
                 if self.snapshots.due(self.t, eps):
                     if out:
                         out.write_snapshot(self)
@@ -288,7 +309,11 @@ class Simulation:
                     self.checkpoints.advance(self.t)
                     if out:
                         out.write_checkpoint(self)
+                    last_checkpoint = time.perf_counter()
                 bar.update(self.t, self.step_count, self.dt, self.dt_limit)
+                signum = self.comm.max(self.stop.signum if self.stop is not None else 0)
+                if signum:
+                    self._interrupted(int(signum), written=checkpoint)
         finally:
             bar.close()
         if not self.series or self.series[-1][1] != self.step_count:

@@ -162,3 +162,34 @@ def test_checkpoint_error_missing_completion_flag(tmp_path):
     with pytest.raises(lio.CheckpointError, match="lesph_checkpoint_complete") as ei:
         lio.read_checkpoint(path)
     _assert_one_line_error(ei, path)
+
+
+@pytest.mark.parametrize("what", ["one bit of a dataset", "an attribute", "the checksum"])
+def test_checksum_detects_a_change_after_writing(tmp_path, what):
+    """A file changed in place, HDF5 structure intact, is refused with a one-line reason."""
+    arrays, attrs = _checkpoint_payload()
+    path = tmp_path / "ck.h5"
+    lio.write_checkpoint(path, arrays, attrs)
+    lio.read_checkpoint(path)
+    with h5py.File(path, "r+") as h5:
+        if what == "one bit of a dataset":
+            rho = h5["rho"][...]
+            rho.view(np.uint64)[500] ^= np.uint64(1)     # the last bit of one value
+            h5["rho"][...] = rho
+        elif what == "an attribute":
+            h5.attrs["step"] = np.int64(123457)
+        else:
+            h5.attrs["lesph_sha256"] = "0" * 64
+    with pytest.raises(lio.CheckpointError, match="checksum mismatch") as e:
+        lio.read_checkpoint(path)
+    assert "\n" not in str(e.value)
+
+
+def test_checkpoint_without_checksum_is_refused(tmp_path):
+    arrays, attrs = _checkpoint_payload()
+    path = tmp_path / "ck.h5"
+    lio.write_checkpoint(path, arrays, attrs)
+    with h5py.File(path, "r+") as h5:
+        del h5.attrs["lesph_sha256"]
+    with pytest.raises(lio.CheckpointError, match="no checksum"):
+        lio.read_checkpoint(path)

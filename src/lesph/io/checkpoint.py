@@ -1,7 +1,9 @@
-"""HDF5 restart checkpoints: arrays bitwise, attributes typed, a completion flag written last."""
+"""HDF5 restart checkpoints: arrays bitwise, attributes typed, a SHA-256 checksum of both that
+:func:`read_checkpoint` verifies, and a completion flag written last."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Mapping
@@ -15,7 +17,21 @@ from .atomic import PathLike
 
 _COMPLETE_ATTR = "lesph_checkpoint_complete"
 _JSON_ATTRS = "lesph_json_attrs"
-_RESERVED_ATTRS = frozenset({_COMPLETE_ATTR, _JSON_ATTRS})
+_CHECKSUM_ATTR = "lesph_sha256"
+_RESERVED_ATTRS = frozenset({_COMPLETE_ATTR, _JSON_ATTRS, _CHECKSUM_ATTR})
+
+
+def checksum(arrays: Mapping[str, np.ndarray], attrs: Mapping[str, object]) -> str:
+    """SHA-256 of a checkpoint's content: every array (name, dtype, shape, bytes, by name) and
+    the attributes as canonical JSON.  Computed from the values, not the file, so it detects a
+    changed bit in any dataset or attribute whatever HDF5 does with the layout."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}\0{a.dtype.str}\0{a.shape}\0".encode())
+        h.update(a.tobytes())
+    h.update(json.dumps(dict(attrs), sort_keys=True, allow_nan=True).encode())
+    return h.hexdigest()
 
 
 class CheckpointError(ValueError):
@@ -110,6 +126,9 @@ def write_checkpoint(path: PathLike, arrays: Mapping[str, np.ndarray],
         if is_json:
             json_names.append(name)
 
+    # the attributes as read_checkpoint returns them, which the checksum covers
+    canonical = {name: attrs[name] if name in json_names else _attr_from_hdf5(stored)
+                 for name, stored in checked_attrs.items()}
     with atomic.atomic_write(path) as f:
         # h5py writes through the Python file object, so the same fsync /
         # replace / cleanup path as every other writer applies.
@@ -119,6 +138,7 @@ def write_checkpoint(path: PathLike, arrays: Mapping[str, np.ndarray],
             for name, stored in checked_attrs.items():
                 h5.attrs[name] = stored
             h5.attrs[_JSON_ATTRS] = json.dumps(json_names)
+            h5.attrs[_CHECKSUM_ATTR] = checksum(checked_arrays, canonical)
             # Last, so that a file that somehow lacks it (written by a buggy
             # or foreign tool) is recognisable as incomplete.
             h5.attrs[_COMPLETE_ATTR] = True
@@ -186,6 +206,12 @@ def read_checkpoint(path: PathLike) -> tuple[dict[str, np.ndarray], dict[str, ob
             attrs[name] = json.loads(value) if name in json_names else value
     except (TypeError, ValueError) as exc:
         raise CheckpointError(f"{path}: corrupt JSON attribute ({_one_line(exc)})") from None
+    stored = _attr_from_hdf5(raw_attrs.get(_CHECKSUM_ATTR, ""))
+    if not stored:
+        raise CheckpointError(f"{path}: checkpoint has no checksum (written by lesph before 0.2?)")
+    if stored != checksum(arrays, attrs):
+        raise CheckpointError(f"{path}: checksum mismatch: the file was changed or damaged "
+                              f"after it was written")
     return arrays, attrs
 
 

@@ -1,0 +1,118 @@
+"""SIGTERM and SIGINT stop a run at a step boundary with a checkpoint; a restart then continues
+bitwise-identically to a run that was never stopped (lesph.stop)."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lesph import io as lio
+
+# long enough (a few seconds) to be stopped in the middle; snapshots and checkpoints on time
+ARGS = ["taylor_green", "--set", "scheme=delta_sph", "--set", "taylor_green.L_dx=40",
+        "--set", "taylor_green.start=lattice", "--set", "time.t_end=3", "--set",
+        "output.snapshot_every=0.5", "--set", "output.checkpoint_every=1", "--quiet"]
+TIMEOUT = 300
+
+
+def lesph(*args, **kw):
+    return [sys.executable, "-m", "lesph", *map(str, args)]
+
+
+def final_state(run: Path) -> dict:
+    arrays, attrs = lio.read_checkpoint(sorted((run / "checkpoints").glob("ckpt_*.h5"))[-1])
+    return arrays | {"t": attrs["t"], "step": attrs["step"]}
+
+
+def series(run: Path) -> list[list]:
+    cols, rows = lio.read_csv(run / "timeseries.csv")
+    keep = [k for k, c in enumerate(cols) if c != "wall_s"]
+    return [[r[k] for k in keep] for r in rows]
+
+
+def assert_same_run(a: Path, b: Path) -> None:
+    sa, sb = final_state(a), final_state(b)
+    assert sa.keys() == sb.keys()
+    for k in sa:
+        assert np.array_equal(sa[k], sb[k]), k
+    ra, rb = series(a), series(b)
+    assert len(ra) == len(rb)
+    for x, y in zip(ra, rb):
+        assert all(p == q or (p != p and q != q) for p, q in zip(x, y))
+
+
+def rows(run: Path) -> int:
+    try:
+        return len((run / "timeseries.csv").read_text().splitlines()) - 1
+    except OSError:
+        return 0
+
+
+def stopped_run(tmp: Path, name: str, sig, cwd) -> tuple[subprocess.Popen, Path]:
+    """Start the run and send ``sig`` once it has written some steps of its series."""
+    run = tmp / name
+    p = subprocess.Popen(lesph("run", *ARGS, "--out", run), cwd=cwd, stderr=subprocess.PIPE,
+                         text=True)
+    t0 = time.time()
+    # the series is written with the first snapshot, then at t = 0.5; stop after that
+    while rows(run) < 3 and p.poll() is None and time.time() - t0 < TIMEOUT:
+        time.sleep(0.05)
+    assert p.poll() is None, "the run ended before it could be stopped"
+    p.send_signal(sig)
+    return p, run
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("signals")
+    r = subprocess.run(lesph("run", *ARGS, "--out", tmp / "full"), cwd=tmp, capture_output=True,
+                       text=True, timeout=TIMEOUT)
+    assert r.returncode == 0, r.stderr
+    return tmp / "full"
+
+
+@pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_signal_checkpoints_exits_and_restart_is_bitwise(uninterrupted, tmp_path, sig, status):
+    p, run = stopped_run(tmp_path, "cut", sig, tmp_path)
+    _, err = p.communicate(timeout=TIMEOUT)
+    assert p.returncode == status, err
+    lines = [ln for ln in err.splitlines() if ln.startswith("lesph: error:")]
+    assert len(lines) == 1 and "stopped by SIG" in lines[0] and "--restart" in lines[0], err
+    assert "Traceback" not in err
+    stopped_at = final_state(run)
+    assert 0 < stopped_at["t"] < 3.0
+    r = subprocess.run(lesph("run", "--restart", run, "--quiet"), cwd=tmp_path,
+                       capture_output=True, text=True, timeout=TIMEOUT)
+    assert r.returncode == 0, r.stderr
+    assert_same_run(uninterrupted, run)
+
+
+def test_second_signal_stops_at_once_and_leaves_whole_files(tmp_path):
+    p, run = stopped_run(tmp_path, "cut", signal.SIGINT, tmp_path)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=TIMEOUT)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err
+    for ck in (run / "checkpoints").glob("ckpt_*.h5"):
+        lio.read_checkpoint(ck)          # whole and verified, or this raises
+    assert not [q for q in run.rglob("*") if ".tmp-" in q.name]
+
+
+def test_wall_clock_checkpoints(tmp_path):
+    """output.checkpoint_every_wall = 0.2 s writes checkpoints between the time-scheduled ones."""
+    args = ARGS[:-5] + ["--set", "output.checkpoint_every=0", "--set",
+                        "output.checkpoint_every_wall=0.2", "--set",
+                        "output.checkpoint_keep=100", "--quiet"]
+    r = subprocess.run(lesph("run", *args, "--out", tmp_path / "w"), cwd=tmp_path,
+                       capture_output=True, text=True, timeout=TIMEOUT)
+    assert r.returncode == 0, r.stderr
+    steps = sorted(int(c.stem.split("_")[1]) for c in (tmp_path / "w/checkpoints").glob("*.h5"))
+    final = steps[-1]
+    # without the wall clock there would be only the final checkpoint (checkpoint_every = 0)
+    assert len(steps) >= 3 and final > steps[-2] > 0, steps
