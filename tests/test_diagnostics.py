@@ -61,12 +61,16 @@ def test_health_reports_the_first_bad_particle():
     x = np.full((2, 6), 0.5)
     u = np.zeros((2, 6))
     rho = np.ones(6)
-    assert d.first_bad_particle(x, u, rho, 1.0, 0.2, box) == (None, "")
+    pid = np.array([15, 14, 13, 12, 11, 10])   # reported by id, not by storage index
+    assert d.first_bad_particle(x, u, rho, pid, 1.0, 0.2, box) is None
     x[1, 4] = 1.2                              # outside on the non-periodic axis
-    assert d.first_bad_particle(x, u, rho, 1.0, 0.2, box) == (4, "left the domain")
+    x[1, 0] = -0.1
+    i, where, why = d.first_bad_particle(x, u, rho, pid, 1.0, 0.2, box)
+    assert (i, why) == (11, "left the domain") and where.tolist() == [0.5, 1.2]
     x[0, 5] = 7.0                              # outside on the periodic axis: not lost
     rho[2], rho[3] = 1.25, 0.7                 # out of band: the largest deviation is named
-    i, why = d.first_bad_particle(x, u, rho, 1.0, 0.2, box)
-    assert i == 3 and "outside rho0 (1 +- 0.2)" in why
+    i, _, why = d.first_bad_particle(x, u, rho, pid, 1.0, 0.2, box)
+    assert i == 12 and "outside rho0 (1 +- 0.2)" in why
     u[0, 1] = np.nan                           # non-finite beats everything
-    assert d.first_bad_particle(x, u, rho, 1.0, 0.2, box)[0] == 1
+    u[1, 2] = np.inf
+    assert d.first_bad_particle(x, u, rho, pid, 1.0, 0.2, box)[0] == 13

@@ -1,5 +1,6 @@
 """SIGTERM and SIGINT stop a run at a step boundary with a checkpoint; a restart then continues
-bitwise-identically to a run that was never stopped (lesph.stop)."""
+bitwise-identically to a run that was never stopped (lesph.stop); in one process and on 2 MPI
+ranks (the signal sent to mpiexec, which forwards it to every rank)."""
 
 from __future__ import annotations
 
@@ -9,10 +10,10 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from lesph import io as lio
+from parallel.mpirun import differences, lesph_cmd
 
 # long enough (a few seconds) to be stopped in the middle; snapshots and checkpoints on time
 ARGS = ["taylor_green", "--set", "scheme=delta_sph", "--set", "taylor_green.L_dx=40",
@@ -21,8 +22,8 @@ ARGS = ["taylor_green", "--set", "scheme=delta_sph", "--set", "taylor_green.L_dx
 TIMEOUT = 300
 
 
-def lesph(*args, **kw):
-    return [sys.executable, "-m", "lesph", *map(str, args)]
+def lesph(*args, ranks=0):
+    return lesph_cmd(ranks, *args)
 
 
 def final_state(run: Path) -> dict:
@@ -30,21 +31,10 @@ def final_state(run: Path) -> dict:
     return arrays | {"t": attrs["t"], "step": attrs["step"]}
 
 
-def series(run: Path) -> list[list]:
-    cols, rows = lio.read_csv(run / "timeseries.csv")
-    keep = [k for k, c in enumerate(cols) if c != "wall_s"]
-    return [[r[k] for k in keep] for r in rows]
-
-
 def assert_same_run(a: Path, b: Path) -> None:
-    sa, sb = final_state(a), final_state(b)
-    assert sa.keys() == sb.keys()
-    for k in sa:
-        assert np.array_equal(sa[k], sb[k]), k
-    ra, rb = series(a), series(b)
-    assert len(ra) == len(rb)
-    for x, y in zip(ra, rb):
-        assert all(p == q or (p != p and q != q) for p, q in zip(x, y))
+    """Final state (particles by id) and time series bitwise equal."""
+    d = differences(a, b)
+    assert all(v == 0.0 for v in d.values()), d
 
 
 def rows(run: Path) -> int:
@@ -54,11 +44,13 @@ def rows(run: Path) -> int:
         return 0
 
 
-def stopped_run(tmp: Path, name: str, sig, cwd) -> tuple[subprocess.Popen, Path]:
-    """Start the run and send ``sig`` once it has written some steps of its series."""
+def stopped_run(tmp: Path, name: str, sig, cwd, ranks=0) -> tuple[subprocess.Popen, Path]:
+    """Start the run (on ``ranks`` MPI ranks, 0: one plain process) and send ``sig`` once it
+    has written some steps of its series."""
     run = tmp / name
-    p = subprocess.Popen(lesph("run", *ARGS, "--out", run), cwd=cwd, stderr=subprocess.PIPE,
-                         text=True)
+    more = ["--set", "numerics.threads=1"] if ranks else []
+    p = subprocess.Popen(lesph("run", *ARGS, *more, "--out", run, ranks=ranks), cwd=cwd,
+                         stderr=subprocess.PIPE, text=True)
     t0 = time.time()
     # the series is written with the first snapshot, then at t = 0.5; stop after that
     while rows(run) < 3 and p.poll() is None and time.time() - t0 < TIMEOUT:
@@ -77,9 +69,11 @@ def uninterrupted(tmp_path_factory):
     return tmp / "full"
 
 
+@pytest.mark.parametrize("ranks", [0, 2])
 @pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
-def test_signal_checkpoints_exits_and_restart_is_bitwise(uninterrupted, tmp_path, sig, status):
-    p, run = stopped_run(tmp_path, "cut", sig, tmp_path)
+def test_signal_checkpoints_exits_and_restart_is_bitwise(uninterrupted, tmp_path, sig, status,
+                                                         ranks):
+    p, run = stopped_run(tmp_path, "cut", sig, tmp_path, ranks)
     _, err = p.communicate(timeout=TIMEOUT)
     assert p.returncode == status, err
     lines = [ln for ln in err.splitlines() if ln.startswith("lesph: error:")]
@@ -87,7 +81,7 @@ def test_signal_checkpoints_exits_and_restart_is_bitwise(uninterrupted, tmp_path
     assert "Traceback" not in err
     stopped_at = final_state(run)
     assert 0 < stopped_at["t"] < 3.0
-    r = subprocess.run(lesph("run", "--restart", run, "--quiet"), cwd=tmp_path,
+    r = subprocess.run(lesph("run", "--restart", run, "--quiet", ranks=ranks), cwd=tmp_path,
                        capture_output=True, text=True, timeout=TIMEOUT)
     assert r.returncode == 0, r.stderr
     assert_same_run(uninterrupted, run)

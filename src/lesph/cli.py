@@ -29,15 +29,26 @@ EXIT_BLOWUP = 3
 EXIT_OUTPUT = 4
 
 
+def _root() -> bool:
+    """Whether this process prints: always, but for the ranks other than 0 of an MPI run
+    (every rank meets the same error or message; one line is enough)."""
+    from . import parallel
+    return parallel.rank() == 0
+
+
+def _say(msg: str) -> None:
+    if _root():
+        print(msg, file=sys.stderr, flush=True)
+
+
 def _fail(msg: str, code: int = EXIT_USAGE):
-    print(f"lesph: error: {msg}", file=sys.stderr)
+    _say(f"lesph: error: {msg}")
     return code
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2, like every other input error
-        print(f"lesph: error: {message} (see {self.prog} --help)",
-              file=sys.stderr)
+        _say(f"lesph: error: {message} (see {self.prog} --help)")
         raise SystemExit(EXIT_USAGE)
 
 
@@ -133,11 +144,14 @@ def cmd_run(args) -> int:
     from .runconfig import resolve
     from .rundir import OutputError, RunDir, RunDirError, restart, start
     from .simulation import BlowUp
+    from .parallel import ParallelUnavailable, comm
+    from .parallel.decomposition import DecompositionError
     from .stop import Interrupted, StopRequests
     progress = not args.quiet
     try:
         out = None
-        with StopRequests() as stop:
+        c = comm()
+        with StopRequests(announce=c.rank == 0) as stop:
             if args.restart:
                 if args.case or args.out:
                     return _fail("--restart takes no CASE or --out: the run directory has both")
@@ -147,11 +161,15 @@ def cmd_run(args) -> int:
                 raw, label = _raw_config(args)
                 params = resolve(raw)
                 require(params["numerics"]["backend"])
-                out = args.out or os.path.join("runs", time.strftime(f"{label}-%Y%m%d-%H%M%S"))
-                print(f"lesph: {params['case']} with {params['scheme']} -> {out}",
-                      file=sys.stderr)
+                # one name for all ranks (their clocks may tick apart)
+                out = c.bcast(args.out or os.path.join(
+                    "runs", time.strftime(f"{label}-%Y%m%d-%H%M%S")))
+                ranks = (f" on {c.size} MPI rank{'s' if c.size > 1 else ''}" if c.parallel
+                         else "")
+                _say(f"lesph: {params['case']} with {params['scheme']}{ranks} -> {out}")
                 sim = start(params, out, progress=progress, warm=True, stop=stop)
-    except (ConfigError, RunDirError, CheckpointError, BackendUnavailable) as e:
+    except (ConfigError, RunDirError, CheckpointError, BackendUnavailable, ParallelUnavailable,
+            DecompositionError) as e:
         return _fail(str(e))
     except OutputError as e:
         return _fail(f"{e}; the previous snapshot and checkpoint are intact", EXIT_OUTPUT)
@@ -170,14 +188,13 @@ def cmd_run(args) -> int:
     state = "done" if sim.t >= sim.tp["t_end"] else (
         f"stopped at time.max_steps = {sim.tp['max_steps']} before t_end = {sim.tp['t_end']:g} "
         f"(continue with --restart {sim.run_dir} --set time.max_steps=...)")
-    print(f"lesph: {state}: t = {sim.t:.6g}, {sim.step_count} steps, E_K = {s['E_K']:.6g}, "
-          f"max|u| = {s['u_max']:.6g}; open {sim.run_dir / 'particles.pvd'} in ParaView",
-          file=sys.stderr)
+    _say(f"lesph: {state}: t = {sim.t:.6g}, {sim.step_count} steps, E_K = {s['E_K']:.6g}, "
+         f"max|u| = {s['u_max']:.6g}; open {sim.run_dir / 'particles.pvd'} in ParaView")
     verdict = getattr(sim.case, "verdict", None)
     if verdict is not None:
         cols = sim.series_columns()
         series = {c: [r[k] for r in sim.series] for k, c in enumerate(cols) if c in ("t", "u_max")}
-        print(f"lesph: {verdict(sim.case_params, sim.setup, series)}", file=sys.stderr)
+        _say(f"lesph: {verdict(sim.case_params, sim.setup, series)}")
     return 0
 
 
@@ -275,7 +292,7 @@ def cmd_report(args) -> int:
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings (a high Mach number, a packing that did not converge) as one lesph line."""
-    print(f"lesph: warning: {message}", file=sys.stderr)
+    _say(f"lesph: warning: {message}")
 
 
 def main(argv=None) -> int:
@@ -286,8 +303,20 @@ def main(argv=None) -> int:
         return EXIT_USAGE
     # the command as typed, for the "Made by" line of study and report summaries
     args.command_line = "lesph " + " ".join(sys.argv[1:] if argv is None else argv)
-    return {"run": cmd_run, "bench": cmd_bench, "cases": cmd_cases, "study": cmd_study,
-            "report": cmd_report}[args.command](args)
+    command = {"run": cmd_run, "bench": cmd_bench, "cases": cmd_cases, "study": cmd_study,
+               "report": cmd_report}[args.command]
+    from . import parallel
+    if not parallel.launched_by_mpiexec():
+        return command(args)
+    try:
+        return command(args)
+    except Exception:
+        # an error only this rank met (a bug, memory): the others would wait for it in their
+        # next collective; end them all
+        import traceback
+        traceback.print_exc()
+        parallel.abort(1)
+        raise
 
 
 if __name__ == "__main__":

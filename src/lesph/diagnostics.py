@@ -120,9 +120,12 @@ def vorticity_body(DIM):
 class Diagnostics:
     """The global diagnostics of one run, on its backend (work arrays kept between calls)."""
 
-    def __init__(self, backend, dim: int):
+    def __init__(self, backend, dim: int, halo=None):
+        from .halo import Halo
         self.backend = backend
         self.dim = dim
+        # the owned particles, and the sums over every process's
+        self.halo = halo or Halo(backend)
         self._arrays: dict = {}
 
     def _work(self, kind: str, n: int):
@@ -143,56 +146,74 @@ class Diagnostics:
 
     def summary(self, u, rho, m, rho0, c0) -> dict:
         """E_K, E_C, momentum P_x.., sum m|u|, max|u|, rho_min, rho_max."""
-        be = self.backend
+        be, halo = self.backend, self.halo
         n = u.shape[1]
+        k = halo.owned(n)
         o = self._work("sums", n)
-        be.launch(sums_body(self.dim), n, SumsIn(u, rho, m, rho0, c0), o)
-        out = {"E_K": float(be.sum(o.ek)), "E_C": float(be.sum(o.ec))}
-        mom = be.to_host(be.sum(o.mom, axis=1))
+        be.launch(sums_body(self.dim), k, SumsIn(u, rho, m, rho0, c0), o)
+        out = {"E_K": float(halo.sum(o.ek)), "E_C": float(halo.sum(o.ec))}
+        mom = be.to_host(halo.sum(o.mom, axis=1))
         for a, c in enumerate("xyz"[: self.dim]):
             out[f"P_{c}"] = float(mom[a])
-        out.update({"sum_m_abs_u": float(be.sum(o.mu_abs)), "u_max": be.max(o.u_norm),
-                    "rho_min": be.min(rho), "rho_max": be.max(rho)})
+        out.update({"sum_m_abs_u": float(halo.sum(o.mu_abs)), "u_max": halo.max(o.u_norm),
+                    "rho_min": halo.min(rho), "rho_max": halo.max(rho)})
         return out
 
-    def first_bad_particle(self, x, u, rho, rho0, band, box) -> tuple[int | None, str]:
-        """(index, reason) of the first non-finite particle, else of the largest density
-        deviation beyond the band, else of the first particle outside the box on a
-        non-periodic axis; (None, '') when all are healthy."""
-        be = self.backend
+    def first_bad_particle(self, x, u, rho, pid, rho0, band, box):
+        """The worst unhealthy particle, of every process's, as (id, position, reason): the
+        non-finite one of smallest id, else the one with the largest density deviation beyond
+        the band, else the one of smallest id outside the box on a non-periodic axis; None
+        when all are healthy."""
+        be, halo = self.backend, self.halo
         n = x.shape[1]
+        k = halo.owned(n)
         o = self._work("health", n)
         lo, length, per = (be.constant(a) for a in box.arrays())
-        be.launch(health_body(self.dim), n, HealthIn(x, u, rho, rho0, band, lo, length, per), o)
-        if be.max(o.flag) <= OK:
-            return None, ""
-        flag = be.to_host(o.flag)
-        if (flag == NON_FINITE).any():
-            return int(np.flatnonzero(flag == NON_FINITE)[0]), \
-                "non-finite position, velocity or density"
-        if (flag == OUT_OF_BAND).any():
-            i = int(np.argmax(be.to_host(o.dev)))
-            return i, f"density rho = {float(be.to_host(rho)[i]):.6g} outside rho0 (1 +- {band:g})"
-        return int(np.flatnonzero(flag == LOST)[0]), "left the domain"
+        be.launch(health_body(self.dim), k, HealthIn(x, u, rho, rho0, band, lo, length, per), o)
+        if halo.max(o.flag[:k]) <= OK:
+            return None
+        flag, ids = be.to_host(o.flag)[:k], be.to_host(pid)[:k]
+        mine = None
+        # candidates sort by (kind, key, id): lower first
+        for kind in (NON_FINITE, OUT_OF_BAND, LOST):
+            bad = np.flatnonzero(flag == kind)
+            if bad.size:
+                if kind == OUT_OF_BAND:
+                    dev = be.to_host(o.dev)[bad]
+                    i = int(bad[np.lexsort((ids[bad], -dev))[0]])
+                    key = -float(dev.max())
+                else:
+                    i = int(bad[np.argmin(ids[bad])])
+                    key = 0.0
+                r = float(be.to_host(rho)[i])
+                why = ("non-finite position, velocity or density" if kind == NON_FINITE else
+                       f"density rho = {r:.6g} outside rho0 (1 +- {band:g})" if
+                       kind == OUT_OF_BAND else "left the domain")
+                mine = (kind, key, int(ids[i]), tuple(float(v) for v in be.to_host(x)[:, i]),
+                        why)
+                break
+        best = halo.pick(mine)
+        return best[2], np.array(best[3]), best[4]
 
     def vorticity(self, x, u, V, nlist, h):
         """omega from the renormalised velocity gradient [docs/physics.md §9.1]: (n,) in 2D, (3, n)
         in 3D; units 1/s.  Also fills the enstrophy density of :meth:`enstrophy`."""
         n = x.shape[1]
         o = self._work("vorticity", n)
-        self.backend.launch(vorticity_body(self.dim), n, VorticityIn(*geometry(x, nlist, h), u, V),
-                            o)
+        self.halo.refresh(("x", "u", "V"), {"x": x, "u": u, "V": V})
+        self.backend.launch(vorticity_body(self.dim), self.halo.owned(n),
+                            VorticityIn(*geometry(x, nlist, h), u, V), o)
         return o.omega
 
     def volumes(self, m, rho):
         """V_i = m_i / rho_i (a work array, overwritten by the next call)."""
         n = m.shape[0]
         o = self._work("volume", n)
-        self.backend.launch(volume_body(), n, VolumeIn(m, rho), o)
+        self.backend.launch(volume_body(), self.halo.owned(n), VolumeIn(m, rho), o)
         return o.V
 
     def enstrophy(self, x, u, rho, m, nlist, h) -> float:
         """Enstrophy Z = 1/2 sum_i V_i |omega_i|^2 (m^2/s^2 per unit depth in 2D); the standard
         definition, not given in the seed."""
         self.vorticity(x, u, self.volumes(m, rho), nlist, h)
-        return float(self.backend.sum(self._arrays["vorticity"].z))
+        return float(self.halo.sum(self._arrays["vorticity"].z))

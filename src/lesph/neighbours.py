@@ -5,7 +5,10 @@ How it works
 * The box is cut into ``nc_a = floor(L_a / r_c)`` cells per axis (``r_c = R + skin``), so every
   neighbour of a particle lies in its own or an adjacent cell (3^DIM cells).
 * The backend sorts the particles by cell (``Backend.sort_cells``: ``order`` lists particle
-  indices cell after cell, ``cell_start`` the first slot of each cell).
+  indices cell after cell, within a cell by permanent particle id, ``cell_start`` the first
+  slot of each cell).  A row therefore lists its neighbours in an order fixed by the positions
+  and ids alone (stencil cell, then id), however the particles are stored or split between
+  processes, and every per-particle sum over it rounds the same way.
 * The neighbour table is a dense ``(n, cap)`` int32 array (plus a count per particle) of all
   j != i with minimum-image distance < r_c, built by a gather over particles (each row written
   by one thread: no atomics, same order for any thread count).  Rows that overflow ``cap`` are
@@ -144,12 +147,16 @@ class NeighbourList:
     positions ``x_build`` the table was built from.
     """
 
-    def __init__(self, box: Box, radius: float, skin: float, backend, cap: int | None = None):
+    def __init__(self, box: Box, radius: float, skin: float, backend, cap: int | None = None,
+                 halo=None):
         if radius <= 0:
             raise ValueError("neighbour radius must be positive")
         if skin < 0:
             raise ValueError("neighbour skin must be >= 0")
+        from .halo import Halo
         self.backend = backend
+        # the owned particles' rows only, and the skin check over every process's
+        self.halo = halo or Halo(backend)
         self.radius = float(radius)
         self.skin = float(skin)
         self.rc = self.radius + self.skin
@@ -169,15 +176,19 @@ class NeighbourList:
         self.x_build = None
         self.builds = 0
 
-    def sort(self, x):
-        """Cell permutation of the particles: (order, cell_start, coords)."""
-        return self.backend.sort_cells(x, self.lo, self.inv_cs, self.nc)
+    def sort(self, x, key=None):
+        """Cell permutation of the particles, within a cell by ``key`` (the particle ids; None:
+        the index): (order, cell_start, coords)."""
+        return self.backend.sort_cells(x, self.lo, self.inv_cs, self.nc, key)
 
-    def build(self, x, sorted_data=None) -> None:
-        """Build the table from positions ``x`` (DIM, n), wrapped into the box."""
+    def build(self, x, key=None, sorted_data=None, rows: int | None = None) -> None:
+        """Build the table from positions ``x`` (DIM, n), wrapped into the box, with neighbours
+        in (cell, key) order.  ``rows``: build the rows of the first ``rows`` particles only
+        (those a process owns; the others are its halo); default all."""
         be = self.backend
-        order, cell_start, coords = sorted_data if sorted_data is not None else self.sort(x)
-        n = x.shape[1]
+        order, cell_start, coords = (sorted_data if sorted_data is not None
+                                     else self.sort(x, key))
+        n = self.halo.owned(x.shape[1]) if rows is None else rows
         if self.cap == 0:
             dens = n / float(np.prod(self.length))
             vol = np.pi * self.rc ** 2 if x.shape[0] == 2 else 4.0 / 3.0 * np.pi * self.rc ** 3
@@ -197,17 +208,17 @@ class NeighbourList:
         self.x_build = be.copy(x)
         self.builds += 1
 
-    def reorder_and_build(self, x):
-        """Sort the particles by cell and build the table on the sorted positions.
+    def reorder_and_build(self, x, key=None):
+        """Sort the particles by (cell, key) and build the table on the sorted positions.
 
         Returns ``order`` (new particle k is old particle order[k]); the caller must apply it
         to every per-particle array, ``x`` included, which is built from as ``x[:, order]``.
         """
         be = self.backend
-        order, cell_start, coords = self.sort(x)
+        order, cell_start, coords = self.sort(x, key)
         n = x.shape[1]
         self.build(be.permute(x, order),
-                   (be.arange(n), cell_start, be.permute(coords, order)))
+                   sorted_data=(be.arange(n), cell_start, be.permute(coords, order)))
         return order
 
     def valid(self, x) -> bool:
@@ -216,14 +227,18 @@ class NeighbourList:
             return False
         if self.skin == 0.0:
             return False
+        return self.max_displacement2(x, self.x_build) < (0.5 * self.skin) ** 2
+
+    def max_displacement2(self, x, x0) -> float:
+        """max_i |x_i - x0_i|^2 (minimum image) over the owned particles of every process."""
         be = self.backend
         n = x.shape[1]
         if self._d2 is None or self._d2.shape[0] != n:
             self._d2 = be.empty(n)
-        be.launch(displacement_body(x.shape[0]), n,
-                  DisplacementIn(x, self.x_build, be.constant(self.length), be.constant(self.per)),
+        be.launch(displacement_body(x.shape[0]), self.halo.owned(n),
+                  DisplacementIn(x, x0, be.constant(self.length), be.constant(self.per)),
                   DisplacementOut(self._d2))
-        return be.max(self._d2) < (0.5 * self.skin) ** 2
+        return self.halo.max(self._d2)
 
     def pairs(self) -> set[tuple[int, int]]:
         """All (i, j) in the table (for tests)."""

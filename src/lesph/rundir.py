@@ -87,16 +87,52 @@ def versions() -> dict:
     return out
 
 
-class RunDir:
-    """The outputs of one :class:`lesph.simulation.Simulation` in the directory ``path``."""
+class _Shadow(io.PVDIndex):
+    """The .pvd index as the ranks other than 0 keep it: in memory, never written."""
 
-    def __init__(self, path):
+    def _write(self) -> None:
+        pass
+
+
+class RunDir:
+    """The outputs of one :class:`lesph.simulation.Simulation` in the directory ``path``.
+
+    Under MPI (``comm`` of several ranks, or of one started by mpiexec) every method is called
+    by all ranks together: the fields are gathered on rank 0, rank 0 writes, and a failure
+    there is raised on every rank (:meth:`collective`), so that all stop with the same line."""
+
+    def __init__(self, path, comm=None):
+        from .parallel import SerialComm
         self.path = Path(path)
+        self.comm = comm or SerialComm()
+        self.root = self.comm.rank == 0
         self.pvd: io.PVDIndex | None = None
+
+    def collective(self, fn):
+        """fn() on rank 0; every rank returns its result or raises its lesph error."""
+        result, err = None, None
+        if self.root:
+            try:
+                result = fn()
+            except (OutputError, RunDirError, ConfigError, io.CheckpointError) as e:
+                err = e
+        if self.comm.parallel:
+            result, err = self.comm.bcast((result, err))
+        if err is not None:
+            raise err
+        return result
+
+    def _index(self) -> io.PVDIndex:
+        path = self.path / "particles.pvd"
+        return io.PVDIndex(path) if self.root else _Shadow(path)
 
     def create(self, params: dict) -> None:
         """Make the directory (it must not exist or be empty) with params.toml and
         versions.json."""
+        self.collective(lambda: self._create(params))
+        self.pvd = self._index()
+
+    def _create(self, params: dict) -> None:
         d = self.path
         if d.exists() and (not d.is_dir() or any(d.iterdir())):
             raise RunDirError(f"output directory {d} already exists and is not an empty "
@@ -108,7 +144,6 @@ class RunDir:
             io.atomic_write_text(d / "versions.json", json.dumps(versions(), indent=2) + "\n")
         except OSError as e:
             raise RunDirError(f"output directory {d} is not writable: {e.strerror or e}") from None
-        self.pvd = io.PVDIndex(d / "particles.pvd")
 
     # ------------------------------------------------------------------ outputs
     def write_snapshot(self, sim, name: str | None = None) -> Path:
@@ -122,18 +157,29 @@ class RunDir:
             rel = name
             fields = sim.state_fields()
         path = self.path / rel
-        with writing(path):
-            io.write_vtp(path, be.to_host(sim.state.x), fields, time=sim.t)
+        every = sim.gather(fields | {"_points": be.to_host(sim.state.x)})
+
+        def write():
+            points = every.pop("_points")
+            with writing(path):
+                io.write_vtp(path, points, every, time=sim.t)
+            if name is None:
+                with writing(self.pvd.path):
+                    self.pvd.add(sim.t, rel)
+        self.collective(write)
         if name is None:
-            with writing(self.pvd.path):
+            if not self.root:
                 self.pvd.add(sim.t, rel)
             sim.snapshot_index += 1
         return path
 
     def write_series(self, sim) -> None:
         path = self.path / "timeseries.csv"
-        with writing(path):
-            io.write_csv(path, sim.series_columns(), sim.series)
+
+        def write():
+            with writing(path):
+                io.write_csv(path, sim.series_columns(), sim.series)
+        self.collective(write)
 
     def checkpoint_paths(self) -> list[Path]:
         """Checkpoint files, oldest step first."""
@@ -146,25 +192,77 @@ class RunDir:
         be = sim.backend
         st = sim.state
         path = self.path / "checkpoints" / f"ckpt_{sim.step_count:08d}.h5"
-        arrays = {f: be.to_host(getattr(st, f)) for f in Particles.FIELDS}
-        arrays |= {"x_build": be.to_host(sim.nlist.x_build), "budget_work": sim.work}
+        arrays = sim.gather({f: be.to_host(getattr(st, f)) for f in Particles.FIELDS}
+                            | {"x_build": be.to_host(sim.nlist.x_build)})
         attrs = {"t": sim.t, "step": sim.step_count, "dt": sim.dt, "dt_limit": sim.dt_limit,
                  "snapshot_index": sim.snapshot_index, "neighbour_builds": sim.nlist.builds,
                  "n_series": len(sim.series), "wall_s": sim.wall(), "params": sim.params,
                  "lesph": __version__, "q_filter": sim.q_filter,
+                 # provenance only: a checkpoint continues on any number of ranks
+                 "mpi_ranks": sim.comm.size if sim.decomposed else 0,
+                 "migrations": sim.halo.migrations if sim.decomposed else 0,
                  "E0": np.nan if sim.E0 is None else sim.E0}
-        with writing(path):
-            io.write_checkpoint(path, arrays, attrs)
-        for old in self.checkpoint_paths()[: -sim.op["checkpoint_keep"]]:
-            if old != path:
-                old.unlink(missing_ok=True)
+        def write():
+            with writing(path):
+                io.write_checkpoint(path, arrays | {"budget_work": sim.work}, attrs)
+            for old in self.checkpoint_paths()[: -sim.op["checkpoint_keep"]]:
+                if old != path:
+                    old.unlink(missing_ok=True)
+        self.collective(write)
         return path
 
     # ------------------------------------------------------------------ restart
     def load_checkpoint(self, sim, path: Path) -> None:
-        """Put the run ``sim`` in the state of checkpoint ``path`` (table, series, .pvd too)."""
-        arrays, attrs = io.read_checkpoint(path)
+        """Put the run ``sim`` in the state of checkpoint ``path`` (table, series, .pvd too);
+        under MPI rank 0 reads it and deals the particles to their owners, so that a run may
+        continue on any number of ranks."""
+        arrays = None
+
+        def read():
+            nonlocal arrays
+            arrays, attrs = io.read_checkpoint(path)
+            return self._check(sim, path, arrays, attrs)
+        scalars = self.collective(read)
+        t, step, dt, dt_limit, snapshot_index, wall_offset, builds, n_series, work, q_filter, \
+            E0 = scalars
         be = sim.backend
+        if sim.decomposed:
+            sim.place(sim.halo.distribute(
+                None if arrays is None else
+                {k: arrays[k] for k in Particles.FIELDS + ("x_build",)}))
+        else:
+            sim.state = Particles(*(arrays[f] for f in Particles.FIELDS)).to(be)
+            # rebuild the neighbour table exactly as it was (same positions, same cell
+            # order), so that a restarted run is bitwise identical to an uninterrupted one
+            sim.nlist.build(be.to_device(arrays["x_build"]), sim.state.id)
+        sim.nlist.builds = builds
+        sim.t, sim.step_count, sim.dt, sim.dt_limit = t, step, dt, dt_limit
+        sim.snapshot_index, sim.wall_offset = snapshot_index, wall_offset
+        sim.work, sim.q_filter = work.copy(), q_filter
+        sim.E0 = None if np.isnan(E0) else E0
+        sim.reschedule()
+        csv = self.path / "timeseries.csv"
+        try:
+            if csv.exists():
+                _, rows = io.read_csv(csv)
+                cols = sim.series_columns()
+                sim.series = [[int(v) if c in SERIES_INT else v for c, v in zip(cols, r)]
+                              for r in rows[:n_series]]
+            self.pvd = self._index()
+
+            def truncate():
+                with writing(self.pvd.path):
+                    self.pvd.truncate_after(sim.t)
+            if self.root:
+                truncate()
+            else:
+                self.pvd.truncate_after(sim.t)
+        except (ValueError, IndexError) as e:
+            raise RunDirError(f"cannot restart: {e}") from None
+
+    @staticmethod
+    def _check(sim, path: Path, arrays: dict, attrs: dict) -> tuple:
+        """The scalars of a checkpoint read on rank 0, after checking it fits the run."""
         try:
             state = Particles(*(arrays[f] for f in Particles.FIELDS))
             x_build = arrays["x_build"]
@@ -192,28 +290,11 @@ class RunDir:
         if state.dim != sim.setup.dim:
             raise io.CheckpointError(f"checkpoint {path} is {state.dim}D, run is "
                                      f"{sim.setup.dim}D")
-        sim.state = state.to(be)
-        sim.t, sim.step_count, sim.dt, sim.dt_limit = t, step, dt, dt_limit
-        sim.snapshot_index, sim.wall_offset = snapshot_index, wall_offset
-        sim.work, sim.q_filter = work.copy(), q_filter
-        sim.E0 = None if np.isnan(E0) else E0
-        sim.reschedule()
-        # rebuild the neighbour table exactly as it was (same positions, same cell order), so
-        # that a restarted run is bitwise identical to an uninterrupted one
-        sim.nlist.build(be.to_device(x_build))
-        sim.nlist.builds = builds
-        csv = self.path / "timeseries.csv"
-        try:
-            if csv.exists():
-                _, rows = io.read_csv(csv)
-                cols = sim.series_columns()
-                sim.series = [[int(v) if c in SERIES_INT else v for c, v in zip(cols, r)]
-                              for r in rows[:n_series]]
-            self.pvd = io.PVDIndex(self.path / "particles.pvd")
-            with writing(self.pvd.path):
-                self.pvd.truncate_after(sim.t)
-        except (ValueError, IndexError) as e:
-            raise RunDirError(f"cannot restart: {e}") from None
+        if x_build.shape != state.x.shape:
+            raise io.CheckpointError(f"checkpoint {path} is incomplete: x_build has shape "
+                                     f"{x_build.shape}, x {state.x.shape}")
+        return (t, step, dt, dt_limit, snapshot_index, wall_offset, builds, n_series, work,
+                q_filter, E0)
 
 
 SERIES_INT = ("step", "neighbour_builds")
@@ -246,14 +327,24 @@ def changed_keys(old: dict, new: dict, prefix: str = "") -> list[str]:
     return out
 
 
+def _warm(params: dict) -> None:
+    """Compile the run's kernels in a child process (:mod:`lesph.warm`); under MPI rank 0
+    does it once while the others wait, then all load them from the cache."""
+    from .parallel import comm
+    from .warm import ensure
+    c = comm()
+    if c.rank == 0:
+        ensure(params)
+    c.barrier()
+
+
 def start(params: dict, run_dir, progress=True, warm=False, stop=None):
     """Create a run directory, initialise and run; returns the Simulation.  ``warm``: compile
     the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does; ``stop``:
     the :class:`lesph.stop.StopRequests` the time loop looks at."""
     from .simulation import Simulation
     if warm:
-        from .warm import ensure
-        ensure(params)
+        _warm(params)
     sim = Simulation(params, run_dir)
     sim.stop = stop
     sim.out.create(params)
@@ -281,8 +372,7 @@ def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, s
         set_dotted(raw, k, v)
     params = resolve(raw)
     if warm:
-        from .warm import ensure
-        ensure(params)
+        _warm(params)
     sim = Simulation(params, d)
     sim.stop = stop
     out = sim.out
@@ -297,17 +387,22 @@ def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, s
         except io.CheckpointError as e:
             errors.append(str(e))
             bad.append(ck)
-            print(f"lesph: warning: {e}; trying an older checkpoint", file=sys.stderr)
+            if out.root:
+                print(f"lesph: warning: {e}; trying an older checkpoint", file=sys.stderr)
     else:
         raise RunDirError(f"cannot restart: no readable checkpoint in {d}: {errors[0]}")
     t_end = params["time"]["t_end"]
     if "time.t_end" in (overrides or {}) and t_end <= sim.t:
         raise ConfigError(f"time.t_end = {t_end:g} is not after the time of the checkpoint, "
                           f"t = {sim.t:g}")
-    # unreadable newer checkpoints are kept aside (not deleted, not mistaken for the latest)
-    for ck in bad:
-        ck.rename(ck.with_name(ck.name + ".corrupt"))
-    with writing(d / "params.toml"):
-        io.atomic_write_text(d / "params.toml", dumps_toml(params))
+    def keep_aside():
+        # unreadable newer checkpoints are kept aside (not deleted, not mistaken for the
+        # latest)
+        for ck in bad:
+            with writing(ck):
+                ck.rename(ck.with_name(ck.name + ".corrupt"))
+        with writing(d / "params.toml"):
+            io.atomic_write_text(d / "params.toml", dumps_toml(params))
+    out.collective(keep_aside)
     sim.run(progress=progress)
     return sim

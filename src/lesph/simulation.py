@@ -21,6 +21,7 @@ from .domain import wrap
 from .integrators import RK4
 from .kernels import kernel_radius
 from .neighbours import NeighbourList
+from .halo import Halo
 from .parallel import comm
 from .particles import Particles
 from .progress import Progress
@@ -54,23 +55,32 @@ class Simulation:
         self.setup = self.case.setup(self.case_params)
         num = params["numerics"]
         self.backend = make_backend(num["backend"], num["threads"])
+        self.comm = comm()
+        self.nlist = NeighbourList(self.setup.box, kernel_radius(self.setup.h),
+                                   num["neighbour_skin"] * self.setup.dx, self.backend)
+        # under mpiexec (any rank count, 1 included) this rank's block of the box; otherwise
+        # the single process's empty halo
+        self.decomposed = self.comm.parallel
+        if self.decomposed:
+            from .parallel.decomposition import Decomposition
+            self.halo = Decomposition(self.comm, self.backend, self.setup.box, self.nlist)
+        else:
+            self.halo = Halo(self.backend)
+        self.nlist.halo = self.halo
         self.scheme = SCHEMES[params["scheme"]](params[params["scheme"]], self.setup,
-                                                self.backend)
+                                                self.backend, self.halo)
         self.scheme.budget = bool(num["energy_budget"])
         # int_0^t P_X dt per budget term, the Shepard-filter energy loss, and E_K + E_C at t=0
         self.work = np.zeros(len(self.scheme.BUDGET_TERMS))
         self.q_filter = 0.0
         self.E0 = None
-        self.nlist = NeighbourList(self.setup.box, kernel_radius(self.setup.h),
-                                   num["neighbour_skin"] * self.setup.dx, self.backend)
         self.integrator = RK4(self.backend)
-        self.diagnostics = Diagnostics(self.backend, self.setup.dim)
+        self.diagnostics = Diagnostics(self.backend, self.setup.dim, self.halo)
         self.tp = params["time"]
         self.op = params["output"]
         self.cfl = {"acoustic": self.tp["cfl_acoustic"], "viscous": self.tp["cfl_viscous"],
                     "force": self.tp["cfl_force"]}
-        self.out = RunDir(run_dir) if run_dir is not None else None
-        self.comm = comm()
+        self.out = RunDir(run_dir, self.comm) if run_dir is not None else None
         self.state: Particles | None = None
         self.t = 0.0
         self.step_count = 0
@@ -84,6 +94,7 @@ class Simulation:
         # wall-time accounting (seconds) for lesph bench and the run summary
         self.timers = {"rhs": 0.0, "neighbours": 0.0, "step": 0.0}
         self.rhs_evals = 0
+        self.mid_step_builds = 0
         # wait for the device before reading a timer (benchmarks on an asynchronous backend)
         self.sync_timers = False
         # the signal flags the loop looks at after every step (lesph run installs them)
@@ -99,11 +110,44 @@ class Simulation:
 
     # ------------------------------------------------------------------ state and neighbours
     def initialise(self) -> None:
-        """Initial particles from the case (host arrays, moved to the device); first neighbour
-        build (with reordering)."""
-        self.state = self.case.particles(self.case_params, self.setup).to(self.backend)
+        """Initial particles from the case (host arrays, moved to the device; made on rank 0
+        and dealt to the owners under MPI); first neighbour build (with reordering)."""
+        if not self.decomposed:
+            self.state = self.case.particles(self.case_params, self.setup).to(self.backend)
+        else:
+            full = None
+            if self.comm.rank == 0:
+                p = self.case.particles(self.case_params, self.setup)
+                full = {f: getattr(p, f) for f in Particles.FIELDS}
+            self.place(self.halo.distribute(full))
         self._rebuild()
         self.reschedule()
+
+    def place(self, owned: dict) -> None:
+        """Under MPI: this rank's owned particles (host arrays by field name; with
+        ``x_build``, the table is rebuilt from it as it was) arranged with their halo."""
+        local = self.halo.arrange(owned)
+        self.state = Particles(*(local[f] for f in Particles.FIELDS))
+        self.halo.x_mig = self.state.x.copy()
+        if "x_build" in local:
+            builds = self.nlist.builds
+            self.nlist.build(local["x_build"], self.state.id)
+            self.nlist.builds = builds
+
+    def migrate(self) -> None:
+        """Under MPI: every particle to the rank whose block holds it now, and a new halo
+        (the neighbour table is the same, rebuilt from where it was built)."""
+        k = self.halo.n_own
+        owned = {f: getattr(self.state, f)[..., :k] for f in Particles.FIELDS}
+        owned["x_build"] = self.nlist.x_build[..., :k]
+        self.place(self.halo.migrate(owned))
+
+    def gather(self, arrays: dict) -> dict | None:
+        """Per-particle host arrays of the whole run: as they are on one process; under MPI
+        every rank's owned part on rank 0, by particle id (None on other ranks)."""
+        if not self.decomposed:
+            return arrays
+        return self.halo.gather(arrays, self.backend.to_host(self.state.id))
 
     def reschedule(self) -> None:
         """Output schedules from the current time and step (derived, never stored)."""
@@ -116,7 +160,14 @@ class Simulation:
         """Neighbour rebuild at a step boundary, with physical reordering by cell (keeps the
         neighbours of i close to i in memory)."""
         t0 = time.perf_counter()
-        self.state.permute(self.nlist.reorder_and_build(self.state.x), self.backend)
+        if self.decomposed:
+            # the halo's positions now; no reordering between migrations (it would renumber
+            # the halo), a migration sorts the owned particles by cell
+            self.halo.refresh(("x",), {"x": self.state.x})
+            self.nlist.build(self.state.x, self.state.id)
+        else:
+            self.state.permute(self.nlist.reorder_and_build(self.state.x, self.state.id),
+                               self.backend)
         if self.sync_timers:
             self.backend.synchronize()
         self.timers["neighbours"] += time.perf_counter() - t0
@@ -124,7 +175,13 @@ class Simulation:
     def _rhs(self, x, u, rho, table_checked=False):
         t0 = time.perf_counter()
         if not table_checked and not self.nlist.valid(x):
-            self.nlist.build(x)
+            if self.decomposed:
+                why = self.halo.beyond_reach(self.nlist.max_displacement2(x, self.halo.x_mig))
+                if why:
+                    raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: {why}")
+                self.halo.refresh(("x",), {"x": x})
+            self.nlist.build(x, self.state.id)
+            self.mid_step_builds += 1
         if self.sync_timers:
             self.backend.synchronize()
         t1 = time.perf_counter()
@@ -152,6 +209,9 @@ class Simulation:
     def step(self) -> None:
         """One RK4 step (the first-stage rates also give the force limit of dt)."""
         t0 = time.perf_counter()
+        if self.decomposed and self.halo.should_migrate(
+                self.nlist.max_displacement2(self.state.x, self.halo.x_mig)):
+            self.migrate()
         st = self.state
         fresh = not self.nlist.valid(st.x)
         self.timers["neighbours"] += time.perf_counter() - t0
@@ -193,14 +253,13 @@ class Simulation:
 
     def _check_health(self) -> None:
         st = self.state
-        i, why = self.diagnostics.first_bad_particle(st.x, st.u, st.rho, self.setup.rho0,
-                                                     self.params["numerics"]["rho_band"],
-                                                     self.setup.box)
-        if i is not None:
-            x_i = self.backend.to_host(st.x)[:, i]
+        bad = self.diagnostics.first_bad_particle(st.x, st.u, st.rho, st.id, self.setup.rho0,
+                                                  self.params["numerics"]["rho_band"],
+                                                  self.setup.box)
+        if bad is not None:
+            pid, x_i, why = bad
             raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: particle "
-                         f"{int(self.backend.to_host(st.id)[i])} at x = "
-                         f"{np.array2string(x_i, precision=4)}: {why}")
+                         f"{pid} at x = {np.array2string(x_i, precision=4)}: {why}")
 
     # ------------------------------------------------------------------ diagnostics
     def summary(self) -> dict:
@@ -217,7 +276,7 @@ class Simulation:
         """Q_X = -int P_X dt of the budget groups so far (J)  [docs/physics.md §7]."""
         return budget.heats(self.work, self.scheme.BUDGET_TERMS, self.q_filter)
 
-    def _valid_table(self) -> None:
+    def valid_table(self) -> None:
         # the next step would rebuild here too, so this keeps runs and restarts identical
         if not self.nlist.valid(self.state.x):
             self._rebuild()
@@ -225,7 +284,7 @@ class Simulation:
     def record(self) -> None:
         """Append a row to the time series (energies, momentum, enstrophy, heats)."""
         st = self.state
-        self._valid_table()
+        self.valid_table()
         s = self.summary()
         if self.E0 is None:
             self.E0 = s["E_K"] + s["E_C"]
@@ -245,7 +304,7 @@ class Simulation:
     def fields(self) -> dict:
         """Per-particle fields of the current state for a snapshot (host arrays)."""
         st = self.state
-        self._valid_table()
+        self.valid_table()
         return self.state_fields() | self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist)
 
     def state_fields(self) -> dict:
@@ -279,7 +338,8 @@ class Simulation:
             if out:
                 out.write_snapshot(self)
                 out.write_series(self)
-        bar = Progress(self.t, t_end, self.op["log_every"], enabled=progress)
+        bar = Progress(self.t, t_end, self.op["log_every"],
+                       enabled=progress and self.comm.rank == 0)
         eps = TIME_TOL * t_end
         wall_every = self.op["checkpoint_every_wall"]
         last_checkpoint = time.perf_counter()

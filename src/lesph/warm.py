@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -56,6 +57,14 @@ def marker(params: dict) -> Path:
     from .backends.cpu import SOURCE_HASH, cache_dir
     key = json.dumps([configuration(params), SOURCE_HASH, numba.__version__], sort_keys=True)
     return cache_dir() / f"lesph-warm-{hashlib.sha256(key.encode()).hexdigest()[:24]}"
+
+
+def serial_env() -> dict:
+    """This process's environment without the variables of an MPI launcher: the child is a
+    plain single process, even when this one is a rank of ``mpiexec`` (it would otherwise try
+    to join the launcher's job, fail, and leave the run to compile its own kernels)."""
+    drop = ("PMI_", "PMIX_", "OMPI_", "MPI_LOCAL", "HYDRA_", "I_MPI_")
+    return {k: v for k, v in os.environ.items() if not k.startswith(drop)}
 
 
 def ensure(params: dict) -> None:

@@ -4,6 +4,8 @@ import os
 import subprocess
 import sys
 
+import math
+
 import numpy as np
 import pytest
 
@@ -45,7 +47,7 @@ def test_stale_cache_index_is_replaced_not_fatal(tmp_path):
     assert r.returncode == 0 and r.stdout == first, r.stderr
 
 
-def test_sort_cells_is_a_stable_sort_by_cell():
+def test_sort_cells_is_a_sort_by_cell_then_key():
     rng = np.random.default_rng(2)
     x = rng.uniform(0, 1, (3, 2000))
     lo, nc = np.zeros(3), np.array([5, 4, 3])
@@ -54,11 +56,23 @@ def test_sort_cells_is_a_stable_sort_by_cell():
     cell = coords[0] + nc[0] * (coords[1] + nc[1] * coords[2])
     assert np.array_equal(order, np.argsort(cell, kind="stable"))
     assert np.array_equal(np.diff(cell_start), np.bincount(cell, minlength=nc.prod()))
+    key = rng.permutation(2000).astype(np.int64)
+    order_k, start_k, _ = BE.sort_cells(x, lo, nc / 1.0, nc, key)
+    assert np.array_equal(order_k, np.lexsort((key, cell)))
+    assert np.array_equal(start_k, cell_start)
+    # the order depends on positions and keys only, not on how the particles are stored
+    p = rng.permutation(2000)
+    order_p, _, _ = BE.sort_cells(np.ascontiguousarray(x[:, p]), lo, nc / 1.0, nc, key[p])
+    assert np.array_equal(key[p][order_p], key[order_k])
 
 
 def test_reductions():
     a = np.random.default_rng(0).normal(size=(3, 1001))
-    assert BE.sum(a, axis=1).tolist() == np.sum(a, axis=1).tolist()
+    # sums exactly rounded (math.fsum is), hence independent of the order of the values
+    assert BE.sum(a, axis=1).tolist() == [math.fsum(r) for r in a]
+    assert BE.sum(a[:, ::-1], axis=1).tolist() == BE.sum(a, axis=1).tolist()
+    assert BE.sum(a) == math.fsum(a.ravel()) and BE.sum(a.T, axis=0).tolist() == \
+        BE.sum(a, axis=1).tolist()
     assert BE.max(a) == a.max() and BE.min(a) == a.min()
     assert BE.max_norm(a) == pytest.approx(np.sqrt((a * a).sum(axis=0)).max(), rel=1e-15)
     assert BE.max(np.empty(0)) == -np.inf and BE.max_norm(np.empty((2, 0))) == 0.0

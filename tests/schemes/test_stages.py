@@ -38,6 +38,7 @@ def test_outputs_must_be_new():
 
 class RecordingHalo(Halo):
     def __init__(self):
+        super().__init__(BE)
         self.calls = []
 
     def refresh(self, names, fields):
@@ -52,7 +53,15 @@ def test_driver_refreshes_the_halo_before_every_gather(name):
     halo = RecordingHalo()
     sch = cls(defaults(cls), setup, BE, halo)
     sch.rhs(x, u, rho, m, nl)
-    assert halo.calls == [p.reads for p in sch.STAGES if p.gathers]
+    # before every gather, the fields it reads at neighbours that no earlier gather of this
+    # right-hand side refreshed (each field is written by one pass only)
+    expect, seen = [], set()
+    for p in sch.STAGES:
+        if p.gathers:
+            expect.append(tuple(r for r in p.reads if r not in seen))
+            seen.update(p.reads)
+    assert halo.calls == expect
+    assert set().union(*halo.calls) == {r for p in sch.STAGES for r in p.reads}
 
 
 def _run_pass(sch, k, fields, nl):

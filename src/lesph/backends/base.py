@@ -92,12 +92,15 @@ class Backend(ABC):
 
     # ------------------------------------------------------------------ cells
     @abstractmethod
-    def sort_cells(self, x, lo, inv_cs, nc):
-        """Stable sort of the particles by cell (cells numbered x-fastest).
+    def sort_cells(self, x, lo, inv_cs, nc, key=None):
+        """Sort of the particles by cell (cells numbered x-fastest), within a cell by ``key``
+        (an int64 per particle, all distinct; None: the particle index).
 
         Returns (order, cell_start, coords): particle indices cell after cell (within a cell in
-        increasing index), the first slot of each cell (length ncell + 1), and each particle's
-        integer cell coordinates (DIM, n)."""
+        increasing key), the first slot of each cell (length ncell + 1), and each particle's
+        integer cell coordinates (DIM, n).  With the permanent particle id as the key, the
+        order depends on the positions and ids only, not on how the particles are stored: the
+        neighbour order of a particle is then the same on any number of processes."""
 
     def synchronize(self) -> None:
         """Wait for every launched kernel (a no-op where launches are synchronous)."""

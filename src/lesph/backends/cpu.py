@@ -22,6 +22,7 @@ import numba as nb
 import numpy as np
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 
+from ..exactsum import exact_sum
 from ..neighbours import cell_coordinate, cell_index
 from .base import Backend
 
@@ -115,8 +116,9 @@ def launcher(body):
 
 
 @nb.njit(cache=True)
-def counting_sort_cells(x, lo, inv_cs, nc):
-    """Stable counting sort of particles by cell (O(n), serial). Returns (order, cell_start,
+def counting_sort_cells(x, lo, inv_cs, nc, key):
+    """Counting sort of particles by cell (O(n), serial), each cell's particles then in
+    increasing ``key`` (insertion sort: a cell holds a few tens).  Returns (order, cell_start,
     coords)."""
     dim, n = x.shape
     coords = np.empty((dim, n), dtype=np.int64)
@@ -141,6 +143,15 @@ def counting_sort_cells(x, lo, inv_cs, nc):
         c = cell[i]
         order[fill[c]] = i
         fill[c] += 1
+    for c in range(ncell):
+        a = cell_start[c]
+        for s in range(a + 1, cell_start[c + 1]):
+            v = order[s]
+            k = s - 1
+            while k >= a and key[order[k]] > key[v]:
+                order[k + 1] = order[k]
+                k -= 1
+            order[k + 1] = v
     return order, cell_start, coords
 
 
@@ -199,9 +210,13 @@ class CpuBackend(Backend):
         self.stage_seconds[body.stage] = (self.stage_seconds.get(body.stage, 0.0)
                                           + time.perf_counter() - t0)
 
-    # reductions: NumPy's pairwise summation, whose order depends on the shape only
+    # reductions: floating-point sums exact and rounded once (lesph.exactsum), so that they do
+    # not depend on the order of the particles, the thread count or the process count
     def sum(self, a, axis=None):
-        return np.sum(a, axis=axis)
+        a = np.asarray(a)
+        if a.dtype.kind != "f":
+            return np.sum(a, axis=axis)
+        return exact_sum(a.reshape(-1) if axis is None else np.moveaxis(a, axis, -1))
 
     def max(self, a) -> float:
         return float(np.max(a)) if np.size(a) else -np.inf
@@ -213,5 +228,6 @@ class CpuBackend(Backend):
         return float(np.sqrt((v * v).sum(axis=0)).max()) if v.shape[-1] else 0.0
 
     # cells
-    def sort_cells(self, x, lo, inv_cs, nc):
-        return counting_sort_cells(x, lo, inv_cs, nc)
+    def sort_cells(self, x, lo, inv_cs, nc, key=None):
+        return counting_sort_cells(x, lo, inv_cs, nc,
+                                   np.arange(x.shape[1], dtype=np.int64) if key is None else key)

@@ -450,7 +450,7 @@ class CudaBackend(Backend):
         return a
 
     # ------------------------------------------------------------------ cells
-    def sort_cells(self, x, lo, inv_cs, nc):
+    def sort_cells(self, x, lo, inv_cs, nc, key=None):
         dim, n = x.shape
         nc_h = np.asarray(nc, dtype=np.int64)
         ncell = int(np.prod(nc_h))
@@ -469,7 +469,9 @@ class CudaBackend(Backend):
             fill = self._work("fill", ncell, np.int64)
             fill.copy_to_device(start[:ncell])
             self.k.scatter_kernel[grid, tpb](cell, n, fill, order)
-            self.k.sort_cells_kernel[self._grid(ncell), tpb](start, ncell, order)
+            if key is None:
+                key = self.arange(n)
+            self.k.sort_cells_kernel[self._grid(ncell), tpb](start, ncell, key, order)
         return order, start, coords
 
     def describe(self) -> str:

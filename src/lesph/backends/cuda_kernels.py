@@ -205,9 +205,10 @@ def scatter_kernel(cell, n, fill, order):
 
 
 @cuda.jit
-def sort_cells_kernel(start, ncell, order):
-    """Each cell's slice of order sorted by particle index (insertion sort: a cell holds a few
-    tens of particles), which makes the sort stable and equal to the CPU's."""
+def sort_cells_kernel(start, ncell, key, order):
+    """Each cell's slice of order sorted by key (insertion sort: a cell holds a few tens of
+    particles), which makes the order within a cell independent of the atomic scatter and
+    equal to the CPU's."""
     c = cuda.grid(1)
     stride = cuda.gridsize(1)
     while c < ncell:
@@ -216,7 +217,7 @@ def sort_cells_kernel(start, ncell, order):
         for s in range(a + 1, b):
             v = order[s]
             k = s - 1
-            while k >= a and order[k] > v:
+            while k >= a and key[order[k]] > key[v]:
                 order[k + 1] = order[k]
                 k -= 1
             order[k + 1] = v
@@ -248,5 +249,5 @@ def launch_signatures(reduce_threads=256, reduce_items=16, scan_threads=1024):
         out.append((f"permute[{dt}]", permute_kernel.py_func, (m(dt), v(i64), i64, i64, m(dt))))
     out += [("scan", scan_kernel(scan_threads).py_func, (v(i64), i64, v(i64))),
             ("scatter", scatter_kernel.py_func, (v(i64), i64, v(i64), v(i64))),
-            ("sort_cells", sort_cells_kernel.py_func, (v(i64), i64, v(i64)))]
+            ("sort_cells", sort_cells_kernel.py_func, (v(i64), i64, v(i64), v(i64)))]
     return out

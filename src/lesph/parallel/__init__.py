@@ -24,6 +24,8 @@ class SerialComm:
 
     rank = 0
     size = 1
+    parallel = False       # no MPI: the run is not decomposed
+    seconds = 0.0
 
     def max(self, v: float) -> float:
         return v
@@ -46,6 +48,23 @@ def launched_by_mpiexec() -> bool:
 
 
 _COMM = None
+
+
+def rank() -> int:
+    """This process's rank: 0 without MPI; before the communicator is made, what the launcher
+    says (so that an error found before MPI starts is still printed once)."""
+    if _COMM is not None:
+        return _COMM.rank
+    for v in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK"):
+        if os.environ.get(v, "").isdigit():
+            return int(os.environ[v])
+    return 0
+
+
+def abort(code: int) -> None:
+    """End every rank of the run (MPI_Abort); nothing without MPI."""
+    if _COMM is not None and _COMM.parallel:
+        _COMM.abort(code)
 
 
 def comm():

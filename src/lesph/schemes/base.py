@@ -90,7 +90,7 @@ class Scheme:
         self.setup = setup
         self.dim = setup.dim
         self.backend = backend
-        self.halo = halo or Halo()
+        self.halo = halo or Halo(backend)
         self.budget = False
         self.consts = self.constants() | {term_weight(t): 1.0 for t in self.WEIGHTED_TERMS}
         check_stages(self.name, self.STAGES, self.consts)
@@ -165,11 +165,11 @@ class Scheme:
     def dt_limits(self, u, rates: Rates, cfl: dict) -> dict[str, float]:
         """dt limits [docs/physics.md §6.3] from the state and the first-stage rates of the step."""
         s = self.setup
-        be = self.backend
+        halo = self.halo
         return {
-            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, be.max_norm(u)),
+            "acoustic": dt_acoustic(cfl["acoustic"], s.h, s.c0, halo.max_norm(u)),
             "viscous": dt_viscous(cfl["viscous"], s.h, s.nu + self.eddy_viscosity_max()),
-            "force": dt_force(cfl["force"], s.h, be.max_norm(rates.dudt)),
+            "force": dt_force(cfl["force"], s.h, halo.max_norm(rates.dudt)),
             **self.extra_dt_limits(cfl),
         }
 

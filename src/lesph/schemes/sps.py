@@ -200,9 +200,8 @@ class SPS(Scheme):
     def after_step(self, sim) -> None:
         """Shepard filter every ``shepard_every`` steps (on the step-end state)."""
         if self.filters_now(sim.step_count):
+            sim.valid_table()
             st = sim.state
-            if not sim.nlist.valid(st.x):
-                sim.nlist.build(st.x)
             f = self.run("shepard", self.EXTRA_STAGES["shepard"], (), st.x, st.u, st.rho, st.m,
                          sim.nlist)
             st.rho = self.backend.copy(f["rho_shepard"])

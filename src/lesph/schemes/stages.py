@@ -7,8 +7,10 @@ per-particle fields it writes, the fields it reads *at neighbours j* (which a do
 decomposition must refresh in its halo before the pass: :class:`lesph.halo.Halo`), and the
 global reductions taken after it (a time-step limit, the power of the budget terms).
 
-:func:`run_stages` is the driver: for each pass it refreshes the halo, assembles the input
-tuple, launches the body on the backend and applies the reductions.  Nothing in a scheme
+:func:`run_stages` is the driver: for each pass it refreshes the halo (each field once per
+call: a field is written by one pass only), assembles the input tuple, launches the body on
+the backend over the owned particles and applies the reductions over the owned particles of
+every process.  Nothing in a scheme
 launches a body itself.
 """
 
@@ -109,15 +111,19 @@ def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple
     """
     fields = dict(state)
     geo = dict(zip(GEOMETRY_FIELDS, geometry))
-    n = state["x"].shape[1]
+    n = halo.owned(state["x"].shape[1])
+    fresh: set[str] = set()      # refreshed in this call (every field is written once in it)
     for p, b, out in zip(stages, bodies, outs):
         if p.gathers:
-            halo.refresh(p.reads, fields)
+            stale = tuple(r for r in p.reads if r not in fresh)
+            halo.refresh(stale, fields)
+            fresh.update(stale)
         P = p.In(*(geo[k] if k in geo else fields[k] if k in fields else constants[k]
                    for k in p.In._fields))
         backend.launch(b, n, P, out)
         fields.update(zip(p.Out._fields, out))
         for s, op, f in p.reduce:
             a = fields[f]
-            scalars[s] = backend.max(a) if op == "max" else backend.sum(a, axis=0)
+            # a max of a scalar per particle; a sum of the power array (n, terms) over particles
+            scalars[s] = halo.max(a) if op == "max" else halo.sum(a, axis=0)
     return fields

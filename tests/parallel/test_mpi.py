@@ -1,0 +1,96 @@
+"""MPI runs (``mpiexec -n 2`` and ``-n 3``, an uneven split): bitwise the same state and time
+series as one process, restarts across rank counts, bad input ended on every rank with one
+line.  See lesph.parallel.decomposition for why the results are bitwise."""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+import pytest
+
+from parallel.mpirun import differences, final, lesph
+
+# 60 steps of the seed's case at L/dx = 40 (1600 particles): several table rebuilds between
+# stages and at least one migration; the time series at every step
+DT = ["decaying_turbulence", "--set", "decaying_turbulence.L_dx=40", "--set",
+      "numerics.threads=1", "--set", "output.series_every=1", "--set",
+      "output.snapshot_every=0", "--quiet"]
+# 3D with the Shepard filter: 5 cells per axis, so 3 ranks get blocks of 1 and 2 cells
+TG3 = ["taylor_green_3d", "--set", "taylor_green_3d.L_dx=24", "--set", "scheme=sps", "--set",
+       "sps.shepard_every=4", "--set", "numerics.threads=1", "--set", "time.max_steps=16",
+       "--set", "output.series_every=1", "--quiet"]
+
+
+def run(ranks, args, out: Path, *more):
+    r = lesph(ranks, "run", *args, *more, "--out", out)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("serial")
+    return {"dt": run(0, DT, tmp / "dt", "--set", "time.max_steps=60"),
+            "tg3": run(0, TG3, tmp / "tg3")}
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_decaying_turbulence_is_bitwise_on_any_rank_count(serial, tmp_path, ranks):
+    out = run(ranks, DT, tmp_path / "r", "--set", "time.max_steps=60")
+    _, attrs = final(out)
+    assert attrs["mpi_ranks"] == ranks and attrs["migrations"] >= 1
+    d = differences(serial["dt"], out)
+    assert all(v == 0.0 for v in d.values()), d
+
+
+@pytest.mark.parametrize("ranks", [3])
+def test_3d_sps_with_thin_blocks_is_bitwise(serial, tmp_path, ranks):
+    d = differences(serial["tg3"], run(ranks, TG3, tmp_path / "r"))
+    assert all(v == 0.0 for v in d.values()), d
+
+
+def test_restart_across_rank_counts_3_2_1(serial, tmp_path):
+    """20 steps on 3 ranks, 20 more on 2, the last 20 in one process: the 60-step serial run."""
+    out = run(3, DT, tmp_path / "r", "--set", "time.max_steps=20")
+    for ranks, steps in ((2, 40), (0, 60)):
+        r = lesph(ranks, "run", "--restart", out, "--set", f"time.max_steps={steps}", "--quiet")
+        assert r.returncode == 0, r.stderr
+    d = differences(serial["dt"], out)
+    assert all(v == 0.0 for v in d.values()), d
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("small")
+    return run(2, DT, tmp / "r", "--set", "time.max_steps=3")
+
+
+def one_line_on_every_rank(r, started: float, code: int = 2) -> str:
+    assert time.time() - started < 10.0, "took more than 10 s"
+    assert r.returncode == code, r.stderr
+    assert "Traceback" not in r.stderr, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("lesph: error:")]
+    assert len(lines) == 1, r.stderr
+    return lines[0]
+
+
+def test_bad_inputs_end_every_rank_with_one_line(small_run, tmp_path):
+    t0 = time.time()
+    r = lesph(2, "run", *DT, "--set", "numerics.no_such_key=1", "--out", tmp_path / "a",
+              timeout=60)
+    assert "no_such_key" in one_line_on_every_rank(r, t0)
+    t0 = time.time()
+    r = lesph(2, "run", "--restart", tmp_path / "missing", timeout=60)
+    assert "does not exist" in one_line_on_every_rank(r, t0)
+    bad = tmp_path / "corrupt"
+    shutil.copytree(small_run, bad)
+    for ck in (bad / "checkpoints").glob("*.h5"):
+        data = bytearray(ck.read_bytes())
+        data[len(data) // 2] ^= 0xFF              # one flipped byte inside a dataset
+        ck.write_bytes(bytes(data))
+    t0 = time.time()
+    r = lesph(2, "run", "--restart", bad, "--set", "time.max_steps=6", "--quiet", timeout=60)
+    line = one_line_on_every_rank(r, t0)
+    assert "no readable checkpoint" in line
