@@ -4,6 +4,7 @@ ranks (the signal sent to mpiexec, which forwards it to every rank)."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -82,6 +83,42 @@ def test_signal_checkpoints_exits_and_restart_is_bitwise(uninterrupted, tmp_path
     stopped_at = final_state(run)
     assert 0 < stopped_at["t"] < 3.0
     r = subprocess.run(lesph("run", "--restart", run, "--quiet", ranks=ranks), cwd=tmp_path,
+                       capture_output=True, text=True, timeout=TIMEOUT)
+    assert r.returncode == 0, r.stderr
+    assert_same_run(uninterrupted, run)
+
+
+def rank_processes(launcher: int, run: Path) -> list[int]:
+    """PIDs of the lesph ranks of an MPI run (the processes running it, not mpiexec)."""
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit() and int(d.name) != launcher:
+            try:
+                cmd = (d / "cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            if b"lesph" in cmd and str(run).encode() in cmd and not any(
+                    b"mpiexec" in c for c in cmd[:1]):
+                out.append(int(d.name))
+    return sorted(out)
+
+
+def test_sigterm_to_one_rank_stops_every_rank_at_the_same_step(uninterrupted, tmp_path):
+    """A signal to one rank alone (a batch system signalling one process): the flag is reduced
+    over the ranks after every step, so both stop, checkpoint and exit 143 together."""
+    run = tmp_path / "cut"
+    p = subprocess.Popen(lesph("run", *ARGS, "--set", "numerics.threads=1", "--out", run,
+                               ranks=2), cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while rows(run) < 3 and p.poll() is None and time.time() - t0 < TIMEOUT:
+        time.sleep(0.05)
+    ranks = rank_processes(p.pid, run)
+    assert len(ranks) == 2, ranks
+    os.kill(ranks[-1], signal.SIGTERM)
+    _, err = p.communicate(timeout=TIMEOUT)
+    assert p.returncode == 143, err
+    assert "Traceback" not in err
+    r = subprocess.run(lesph("run", "--restart", run, "--quiet", ranks=2), cwd=tmp_path,
                        capture_output=True, text=True, timeout=TIMEOUT)
     assert r.returncode == 0, r.stderr
     assert_same_run(uninterrupted, run)

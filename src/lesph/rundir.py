@@ -7,7 +7,7 @@ Layout::
     RUN/timeseries.csv        t, step, dt, binding dt limit, energies, momentum, max|u|, rho range,
                               heats of the energy budget
     RUN/particles.pvd         ParaView index of the snapshots
-    RUN/particles/snap_NNNNN.vtp
+    RUN/particles/snap_NNNNN.vtp    (under MPI: snap_NNNNN.pvtp, pieces in snap_NNNNN/)
     RUN/checkpoints/ckpt_SSSSSSSS.h5   HDF5 restart files (the last ``checkpoint_keep``)
 
 Every file is written atomically (temporary name, then rename).  A write that fails (a full
@@ -153,6 +153,8 @@ class RunDir:
         if name is None:
             rel = f"particles/snap_{sim.snapshot_index:05d}.vtp"
             fields = sim.fields()
+            if sim.decomposed:
+                return self._write_pieces(sim, fields)
         else:
             rel = name
             fields = sim.state_fields()
@@ -172,6 +174,45 @@ class RunDir:
                 self.pvd.add(sim.t, rel)
             sim.snapshot_index += 1
         return path
+
+    def _write_pieces(self, sim, fields: dict) -> Path:
+        """Under MPI: each rank writes its owned particles as one piece,
+        ``particles/snap_NNNNN/piece_RRRR.vtp``, and rank 0 the index ``snap_NNNNN.pvtp`` that
+        particles.pvd lists (measured 2.8x faster than gathering one .vtp on rank 0 at
+        N = 1.44 M on 2 ranks, docs/parallel.md; ParaView and lesph report read it as one)."""
+        c, k = sim.comm, sim.snapshot_index
+        folder = f"particles/snap_{k:05d}"
+        rel = f"{folder}.pvtp"
+        n = sim.halo.n_own
+        mine = {name: np.asarray(v)[..., :n] for name, v in fields.items()}
+        piece = self.path / folder / f"piece_{c.rank:04d}.vtp"
+        err = None
+        try:
+            with writing(piece):
+                piece.parent.mkdir(parents=True, exist_ok=True)
+                io.write_vtp(piece, sim.backend.to_host(sim.state.x)[:, :n], mine, time=sim.t)
+        except OutputError as e:
+            err = e
+        failed = [e for e in c.allgather(err) if e is not None]
+        if failed:
+            raise failed[0]
+
+        def index():
+            # pieces left by an earlier run of this snapshot on more ranks
+            for old in (self.path / folder).glob("piece_*.vtp"):
+                if int(old.stem.split("_")[1]) >= c.size:
+                    old.unlink(missing_ok=True)
+            with writing(self.path / rel):
+                io.write_pvtp(self.path / rel, [f"snap_{k:05d}/piece_{r:04d}.vtp"
+                                                for r in range(c.size)], mine, sim.setup.dim,
+                              time=sim.t)
+            with writing(self.pvd.path):
+                self.pvd.add(sim.t, rel)
+        self.collective(index)
+        if not self.root:
+            self.pvd.add(sim.t, rel)
+        sim.snapshot_index += 1
+        return self.path / rel
 
     def write_series(self, sim) -> None:
         path = self.path / "timeseries.csv"

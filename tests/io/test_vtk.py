@@ -243,3 +243,31 @@ def test_pvd_rejects_bad_input_and_malformed_file(tmp_path):
     bad.write_text("<VTKFile type='Collection'><Collection><DataSet file='x.vtp'/>")
     with pytest.raises(ValueError, match="bad.pvd"):
         lio.PVDIndex(bad)
+
+
+def test_pvtp_index_of_pieces_reads_back_as_one_dataset(tmp_path):
+    """Three pieces and their .pvtp index (as an MPI run writes them) read back as the
+    concatenation of the pieces, in index order."""
+    rng = np.random.default_rng(5)
+    pieces, parts = [], []
+    for r, n in enumerate((4, 0, 7)):
+        x = rng.random((2, n))
+        f = {"velocity": rng.random((2, n)), "rho": rng.random(n),
+             "id": np.arange(10 * r, 10 * r + n, dtype=np.int64)}
+        (tmp_path / "snap").mkdir(exist_ok=True)
+        lio.write_vtp(tmp_path / "snap" / f"piece_{r}.vtp", x, f, time=0.5)
+        pieces.append(f"snap/piece_{r}.vtp")
+        parts.append((x, f))
+    lio.write_pvtp(tmp_path / "snap.pvtp", pieces, parts[0][1], 2, time=0.5)
+    pts, data = lio.read_vtp(tmp_path / "snap.pvtp")
+    assert pts.shape == (3, 11)
+    assert np.array_equal(pts[:2], np.concatenate([x for x, _ in parts], axis=1))
+    assert np.array_equal(data["id"], np.concatenate([f["id"] for _, f in parts]))
+    assert np.array_equal(data["velocity"][:2],
+                          np.concatenate([f["velocity"] for _, f in parts], axis=1))
+    text = (tmp_path / "snap.pvtp").read_text()
+    assert 'type="PPolyData"' in text and text.count("<Piece Source=") == 3
+    assert '<PDataArray type="Int64" Name="id" NumberOfComponents="1"/>' in text
+    (tmp_path / "snap" / "piece_2.vtp").unlink()
+    with pytest.raises(FileNotFoundError):
+        lio.read_vtp(tmp_path / "snap.pvtp")

@@ -8,6 +8,7 @@ import shutil
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from parallel.mpirun import differences, final, lesph
@@ -43,6 +44,20 @@ def test_decaying_turbulence_is_bitwise_on_any_rank_count(serial, tmp_path, rank
     assert attrs["mpi_ranks"] == ranks and attrs["migrations"] >= 1
     d = differences(serial["dt"], out)
     assert all(v == 0.0 for v in d.values()), d
+    # the last snapshot: one .pvtp of one piece per rank, the serial .vtp's particles and fields
+    a, b = last_snapshot(serial["dt"]), last_snapshot(out)
+    assert sorted(a) == sorted(b) and a["id"].tolist() == list(range(1600))
+    for k in a:
+        assert a[k].tobytes() == b[k].tobytes(), k
+
+
+def last_snapshot(run: Path) -> dict:
+    """The last snapshot's fields, particles in id order."""
+    from lesph import io as lio
+    rel = lio.PVDIndex(run / "particles.pvd").entries[-1][1]
+    pts, data = lio.read_vtp(run / rel)
+    order = np.argsort(data["id"])
+    return {k: np.ascontiguousarray(v[..., order]) for k, v in (data | {"points": pts}).items()}
 
 
 @pytest.mark.parametrize("ranks", [3])
@@ -67,8 +82,8 @@ def small_run(tmp_path_factory):
     return run(2, DT, tmp / "r", "--set", "time.max_steps=3")
 
 
-def one_line_on_every_rank(r, started: float, code: int = 2) -> str:
-    assert time.time() - started < 10.0, "took more than 10 s"
+def one_line_on_every_rank(r, started: float, code: int = 2, limit: float = 10.0) -> str:
+    assert time.time() - started < limit, f"took more than {limit} s"
     assert r.returncode == code, r.stderr
     assert "Traceback" not in r.stderr, r.stderr
     lines = [ln for ln in r.stderr.splitlines() if ln.startswith("lesph: error:")]
@@ -94,3 +109,19 @@ def test_bad_inputs_end_every_rank_with_one_line(small_run, tmp_path):
     r = lesph(2, "run", "--restart", bad, "--set", "time.max_steps=6", "--quiet", timeout=60)
     line = one_line_on_every_rank(r, t0)
     assert "no readable checkpoint" in line
+
+
+def test_blow_up_ends_every_rank_with_one_line_and_keeps_the_checkpoint(tmp_path):
+    """The run of test_cli's blow-up test (a fixed dt far too large) on 2 ranks."""
+    from lesph import io as lio
+    t0 = time.time()
+    r = lesph(2, "run", "taylor_green", "--set", "taylor_green.L_dx=16", "--set", "time.dt=0.05",
+              "--set", "time.t_end=1", "--set", "output.checkpoint_every_steps=1", "--set",
+              "numerics.threads=1", "--quiet", "--out", tmp_path / "r", timeout=120)
+    line = one_line_on_every_rank(r, t0, code=3, limit=60.0)
+    assert "blow-up at t = " in line and "checkpoint" in line, line
+    cks = sorted((tmp_path / "r" / "checkpoints").glob("ckpt_*.h5"))
+    assert cks
+    lio.read_checkpoint(cks[-1])
+    pts, data = lio.read_vtp(tmp_path / "r" / "blowup.vtp")
+    assert pts.shape == (3, 256) and sorted(data["id"].tolist()) == list(range(256))

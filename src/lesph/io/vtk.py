@@ -171,6 +171,34 @@ def write_vtp(path: PathLike, points: np.ndarray, point_data: Mapping[str, np.nd
         w(b"</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n")
 
 
+def write_pvtp(path: PathLike, pieces: list[str], point_data: Mapping[str, np.ndarray],
+               dim: int, time: float | None = None) -> None:
+    """Write the ParaView index (``.pvtp``, PPolyData) of a snapshot written as pieces, one
+    ``.vtp`` per process (:func:`write_vtp`), listed by path relative to ``path``'s directory.
+
+    ``point_data`` is one piece's fields (any piece: they all have the same names, types and
+    component counts), from which the index declares them; ``dim`` the dimension of the points.
+    ParaView opens the index as one dataset; :func:`read_vtp` reads it back as one.
+    """
+    fields = [(name, *_field_for_vtk(name, value, np.shape(value)[-1], dim)[1:])
+              for name, value in point_data.items()]
+    lines = ['<?xml version="1.0"?>',
+             '<VTKFile type="PPolyData" version="1.0" byte_order="LittleEndian" '
+             'header_type="UInt64">', '<PPolyData GhostLevel="0">']
+    if time is not None:
+        lines += ["<FieldData>",
+                  _data_array(np.array([float(time)], dtype="<f8"), "Float64", 1, "TimeValue",
+                              1).rstrip("\n"), "</FieldData>"]
+    lines.append("<PPointData>")
+    lines += [f'<PDataArray type="{vtk_type}" Name={quoteattr(name)} '
+              f'NumberOfComponents="{ncomp}"/>' for name, vtk_type, ncomp in fields]
+    lines += ["</PPointData>", '<PPoints><PDataArray type="Float64" NumberOfComponents="3"/>'
+              "</PPoints>"]
+    lines += [f"<Piece Source={quoteattr(p)}/>" for p in pieces]
+    lines += ["</PPolyData>", "</VTKFile>", ""]
+    atomic.atomic_write_text(path, "\n".join(lines))
+
+
 def _decode_data_array(elem: ET.Element, header_fmt: str, byte_order: str,
                        ntuples: int) -> tuple[np.ndarray, int]:
     """Decode one DataArray into shape (ntuples, ncomp); return (array, ncomp)."""
@@ -239,6 +267,8 @@ def read_vtp(path: PathLike) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
         raise ValueError(f"{path}: malformed VTP file (XML error: {exc})") from None
+    if root.tag == "VTKFile" and root.get("type") == "PPolyData":
+        return _read_pieces(path, root)
     try:
         if root.tag != "VTKFile" or root.get("type") != "PolyData":
             raise ValueError(f"not a VTKFile of type PolyData (root <{root.tag}> type={root.get('type')!r})")
@@ -278,6 +308,21 @@ def read_vtp(path: PathLike) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     except (ValueError, TypeError, KeyError, struct.error) as exc:
         # binascii.Error (bad base64) is a ValueError subclass.
         raise ValueError(f"{path}: malformed VTP file ({exc})") from None
+    return points, data
+
+
+def _read_pieces(path: str, root: ET.Element) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The pieces of a ``.pvtp`` index read as one dataset (pieces in index order)."""
+    sources = [p.get("Source") for p in root.findall("./PPolyData/Piece")]
+    if not sources or not all(sources):
+        raise ValueError(f"{path}: malformed PVTP file (no pieces, or a piece without Source)")
+    base = os.path.dirname(path)
+    parts = [read_vtp(os.path.join(base, s)) for s in sources]
+    names = set(parts[0][1])
+    if any(set(d) != names for _, d in parts):
+        raise ValueError(f"{path}: the pieces of this PVTP file have different fields")
+    points = np.concatenate([p for p, _ in parts], axis=1)
+    data = {k: np.concatenate([d[k] for _, d in parts], axis=-1) for k in parts[0][1]}
     return points, data
 
 

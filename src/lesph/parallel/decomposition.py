@@ -93,6 +93,8 @@ class Decomposition(Halo):
         self.recv_at: dict[int, tuple[int, int]] = {}
         self.x_mig = None
         self.migrations = 0
+        self.refreshes = 0          # halo refreshes, and the bytes this rank sent in them
+        self.refresh_bytes = 0
 
     # ------------------------------------------------------------------ geometry
     def _dilate(self, a: int, p: int) -> np.ndarray:
@@ -235,6 +237,8 @@ class Decomposition(Halo):
         rows = sum(_rows(a[..., :0]).shape[0] for a in arrays)
         recvs = {q: np.empty((rows, cnt)) for q, (_, cnt) in self.recv_at.items()}
         self.comm.exchange(sends, recvs)
+        self.refreshes += 1
+        self.refresh_bytes += sum(b.nbytes for b in sends.values())
         for q, (s, cnt) in self.recv_at.items():
             k = 0
             for a in arrays:
