@@ -124,6 +124,32 @@ def test_sigterm_to_one_rank_stops_every_rank_at_the_same_step(uninterrupted, tm
     assert_same_run(uninterrupted, run)
 
 
+def test_two_signals_to_one_rank_end_every_rank(tmp_path):
+    """The second signal stops at once; under MPI that rank ends every rank (MPI_Abort) rather
+    than leaving the others waiting for it.  Steps of 90 000 particles take long enough for
+    the second signal to arrive during one."""
+    run = tmp_path / "cut"
+    args = ["taylor_green", "--set", "scheme=delta_sph", "--set", "taylor_green.L_dx=300",
+            "--set", "taylor_green.start=lattice", "--set", "time.t_end=3", "--set",
+            "numerics.threads=1", "--quiet"]
+    p = subprocess.Popen(lesph("run", *args, "--out", run, ranks=2), cwd=tmp_path,
+                         stderr=subprocess.PIPE, text=True)
+    t0 = time.time()
+    while rows(run) < 1 and p.poll() is None and time.time() - t0 < TIMEOUT:
+        time.sleep(0.05)
+    time.sleep(1.0)
+    ranks = rank_processes(p.pid, run)
+    assert len(ranks) == 2, ranks
+    os.kill(ranks[-1], signal.SIGTERM)
+    time.sleep(0.05)
+    os.kill(ranks[-1], signal.SIGTERM)
+    _, err = p.communicate(timeout=60)          # not a hang
+    assert p.returncode == 143, err
+    assert "Traceback" not in err
+    for ck in (run / "checkpoints").glob("ckpt_*.h5"):
+        lio.read_checkpoint(ck)
+
+
 def test_second_signal_stops_at_once_and_leaves_whole_files(tmp_path):
     p, run = stopped_run(tmp_path, "cut", signal.SIGINT, tmp_path)
     p.send_signal(signal.SIGINT)

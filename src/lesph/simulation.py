@@ -161,6 +161,10 @@ class Simulation:
         neighbours of i close to i in memory)."""
         t0 = time.perf_counter()
         if self.decomposed:
+            why = self.halo.beyond_reach(self.nlist.max_displacement2(self.state.x,
+                                                                      self.halo.x_mig))
+            if why:
+                raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: {why}")
             # the halo's positions now; no reordering between migrations (it would renumber
             # the halo), a migration sorts the owned particles by cell
             self.halo.refresh(("x",), {"x": self.state.x})
@@ -322,8 +326,9 @@ class Simulation:
         :class:`lesph.stop.Interrupted`."""
         path = None
         if self.out:
-            path = (self.out.checkpoint_paths()[-1] if written else
-                    self.out.write_checkpoint(self))
+            path = self.out.write_checkpoint(self) if not written else (
+                self.comm.bcast(self.out.checkpoint_paths()[-1] if self.comm.rank == 0
+                                else None))
         raise Interrupted(signum, f"stopped by {SIGNAL_NAMES[signum]} at t = {self.t:.6g}, "
                                   f"step {self.step_count}", path)
 

@@ -8,8 +8,9 @@ SIGTERM, 130 for SIGINT).  ``lesph run --restart`` continues bitwise-identically
 was never stopped, since a checkpoint may be taken at any step.
 
 A second signal while the step is being finished stops at once (:class:`Interrupted` raised
-from the handler); every file is written atomically, so the previous snapshot and checkpoint
-stay whole.
+from the handler; under MPI, ``MPI_Abort`` of every rank, since the signal may have reached one
+rank only); every file is written atomically, so the previous snapshot and checkpoint stay
+whole.
 """
 
 from __future__ import annotations
@@ -51,6 +52,14 @@ class StopRequests:
 
     def _handler(self, signum, frame):
         if self.signum:
+            from . import parallel
+            if parallel.launched_by_mpiexec():
+                # this rank alone may have the signal: the others would wait for it in their
+                # next collective, so end them all (the last checkpoint stays)
+                print(f"lesph: error: stopped at once by a second {NAMES[signum]} (MPI rank "
+                      f"{parallel.rank()}); the last checkpoint is kept", file=sys.stderr,
+                      flush=True)
+                parallel.abort(exit_status(signum))
             raise Interrupted(signum, f"stopped at once by a second {NAMES[signum]}")
         self.signum = signum
         if self.announce:

@@ -26,6 +26,7 @@ from . import report
 from .config import ConfigError, load_toml
 from .runconfig import resolve
 from .rundir import changed_keys
+from .warm import serial_env
 
 SCHEMES3 = ("sps", "delta_les", "ql_delta_les")
 
@@ -132,7 +133,9 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
     with open(root / f"{p.name}.log", "a") as f:
         f.write(" ".join(cmd) + "\n")
         f.flush()
-        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT).returncode
+        # a plain process, even when the study itself was started by mpiexec
+        rc = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT,
+                            env=serial_env()).returncode
     wall = time.time() - t0
     outcome = "ran" if rc == 0 else f"failed (exit {rc}, see {root / (p.name + '.log')})"
     log(f"lesph study: {p.name}: {outcome} in {wall:.0f} s")

@@ -79,7 +79,8 @@ def ensure(params: dict) -> None:
           file=sys.stderr, flush=True)
     try:
         r = subprocess.run([sys.executable, "-m", "lesph.warm"], input=json.dumps(params),
-                           capture_output=True, text=True, timeout=TIMEOUT_S)
+                           capture_output=True, text=True, timeout=TIMEOUT_S,
+                           env=serial_env())
     except (OSError, subprocess.SubprocessError):
         return
     if r.returncode == 0:

@@ -185,11 +185,13 @@ def test_checksum_detects_a_change_after_writing(tmp_path, what):
     assert "\n" not in str(e.value)
 
 
-def test_checkpoint_without_checksum_is_refused(tmp_path):
+def test_checkpoint_without_checksum_is_read_with_a_warning(tmp_path):
+    """A checkpoint of an earlier lesph (no checksum) still restarts, unverified, and says so."""
     arrays, attrs = _checkpoint_payload()
     path = tmp_path / "ck.h5"
     lio.write_checkpoint(path, arrays, attrs)
     with h5py.File(path, "r+") as h5:
         del h5.attrs["lesph_sha256"]
-    with pytest.raises(lio.CheckpointError, match="no checksum"):
-        lio.read_checkpoint(path)
+    with pytest.warns(UserWarning, match="no checksum"):
+        back, _ = lio.read_checkpoint(path)
+    assert np.array_equal(back["x"], arrays["x"])

@@ -22,9 +22,9 @@ def lesph_cmd(ranks: int, *args) -> list[str]:
     return head + [str(a) for a in args]
 
 
-def lesph(ranks: int, *args, cwd=None, timeout=TIMEOUT) -> subprocess.CompletedProcess:
+def lesph(ranks: int, *args, cwd=None, timeout=TIMEOUT, env=None) -> subprocess.CompletedProcess:
     return subprocess.run(lesph_cmd(ranks, *args), cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout)
+                          timeout=timeout, env=env)
 
 
 def final(run: Path) -> tuple[dict, dict]:

@@ -4,6 +4,7 @@ line.  See lesph.parallel.decomposition for why the results are bitwise."""
 
 from __future__ import annotations
 
+import os
 import shutil
 import time
 from pathlib import Path
@@ -125,3 +126,20 @@ def test_blow_up_ends_every_rank_with_one_line_and_keeps_the_checkpoint(tmp_path
     lio.read_checkpoint(cks[-1])
     pts, data = lio.read_vtp(tmp_path / "r" / "blowup.vtp")
     assert pts.shape == (3, 256) and sorted(data["id"].tolist()) == list(range(256))
+
+
+def test_cold_cache_mpi_run_compiles_in_a_plain_child_and_equals_a_warm_run(tmp_path):
+    """The kernels are compiled by one child process without MPI's launch variables (which
+    would make it try to join the job and fail), so the ranks load cached code: a run on a
+    cold cache is bitwise one on a warm cache (docs/numerics.md, "Reproducibility")."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    args = ["taylor_green", "--set", "scheme=sps", "--set", "taylor_green.L_dx=20", "--set",
+            "taylor_green.start=lattice", "--set", "time.t_end=0.05", "--set",
+            "numerics.threads=1", "--quiet"]
+    first = lesph(2, "run", *args, "--out", tmp_path / "cold", env=env)
+    assert first.returncode == 0, first.stderr
+    assert list((tmp_path / "numba").rglob("lesph-warm-*")), "the child did not run"
+    second = lesph(2, "run", *args, "--out", tmp_path / "warm", env=env)
+    assert second.returncode == 0 and "compiling" not in second.stderr, second.stderr
+    d = differences(tmp_path / "cold", tmp_path / "warm")
+    assert all(v == 0.0 for v in d.values()), d

@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import warnings
 from collections.abc import Mapping
 
 import h5py
@@ -208,8 +209,10 @@ def read_checkpoint(path: PathLike) -> tuple[dict[str, np.ndarray], dict[str, ob
         raise CheckpointError(f"{path}: corrupt JSON attribute ({_one_line(exc)})") from None
     stored = _attr_from_hdf5(raw_attrs.get(_CHECKSUM_ATTR, ""))
     if not stored:
-        raise CheckpointError(f"{path}: checkpoint has no checksum (written by lesph before 0.2?)")
-    if stored != checksum(arrays, attrs):
+        # written before lesph stored checksums: still the format it reads, used unverified
+        warnings.warn(f"{path} has no checksum (written by an earlier lesph); it is used "
+                      f"unverified", stacklevel=2)
+    elif stored != checksum(arrays, attrs):
         raise CheckpointError(f"{path}: checksum mismatch: the file was changed or damaged "
                               f"after it was written")
     return arrays, attrs

@@ -42,7 +42,6 @@ from ..halo import Halo
 
 WIDTH = 2                   # halo width in cells
 STATIC = ("m", "id")        # constant between migrations: exchanged with the halo only then
-TRAVEL = ("x", "u", "rho", "m", "id", "x_build")   # per-particle arrays a migration moves
 
 
 class DecompositionError(ValueError):
@@ -84,8 +83,11 @@ class Decomposition(Halo):
                     f"{int(np.prod(np.minimum(self.P, self.nc)))} ranks or a finer resolution")
         # per axis and block: the cells within WIDTH cells of the block (periodically)
         self.zone = [[self._dilate(a, p) for p in range(self.P[a])] for a in range(self.dim)]
-        cs = float(np.min(1.0 / self.inv_cs))
-        self.reach = 0.5 * (WIDTH * cs - nlist.rc)     # D: the largest safe displacement
+        # D, the largest displacement the halo covers, from the cells of the split axes (an
+        # axis held by one block whole needs no halo); unbounded on one rank
+        split = self.P > 1
+        cs = float(np.min(1.0 / self.inv_cs[split])) if split.any() else np.inf
+        self.reach = 0.5 * (WIDTH * cs - nlist.rc)
         self.neighbours = self._neighbour_ranks()
         self.n_own = 0
         self.n_loc = 0
@@ -232,6 +234,9 @@ class Decomposition(Halo):
         if not names or not self.neighbours:
             return
         arrays = [fields[k] for k in names]
+        for k, a in zip(names, arrays):
+            if a.dtype != np.float64:      # they travel as float64 values
+                raise TypeError(f"halo field {k!r} is {a.dtype}, not float64")
         sends = {q: np.ascontiguousarray(np.concatenate([_rows(a[..., idx]) for a in arrays]))
                  for q, idx in self.send_idx.items()}
         rows = sum(_rows(a[..., :0]).shape[0] for a in arrays)
@@ -254,6 +259,8 @@ class Decomposition(Halo):
 
     def sum(self, a, axis=None):
         a = self._owned(a, axis)
+        if axis is None:           # every element, as the backend's sum without an axis
+            a = a.reshape(-1)
         if a.dtype.kind != "f":       # integers: exact in any order
             return sum(self.comm.allgather(np.sum(a, axis=-1)))
         acc = self.comm.sum_accumulators(exactsum.accumulate(a))

@@ -34,11 +34,20 @@ class MpiComm:
             self.seconds += time.perf_counter() - t0
 
     # ------------------------------------------------------------------ decisions and scalars
+    def _extreme(self, v, sign: float):
+        """sign * max over the ranks of sign * v, NaN if any rank's v is NaN (as NumPy's max
+        and min; MPI's MAX would drop a NaN or keep it depending on which rank holds it)."""
+        nan = v != v
+        send = np.array([1.0 if nan else 0.0, -np.inf if nan else sign * float(v)])
+        out = np.empty(2)
+        self._timed(self.c.Allreduce, send, out, op=MPI.MAX)
+        return np.nan if out[0] else sign * float(out[1])
+
     def max(self, v):
-        return self._timed(self.c.allreduce, v, op=MPI.MAX)
+        return self._extreme(v, 1.0)
 
     def min(self, v):
-        return self._timed(self.c.allreduce, v, op=MPI.MIN)
+        return self._extreme(v, -1.0)
 
     def any(self, flag: bool) -> bool:
         return bool(self._timed(self.c.allreduce, bool(flag), op=MPI.LOR))
