@@ -208,7 +208,9 @@ def scatter_kernel(cell, n, fill, order):
 def sort_cells_kernel(start, ncell, key, order):
     """Each cell's slice of order sorted by key (insertion sort: a cell holds a few tens of
     particles), which makes the order within a cell independent of the atomic scatter and
-    equal to the CPU's."""
+    equal to the CPU's.  The loop is the CPU counting sort's (backends/cpu.py) written again:
+    a shared njit function cannot take the device arrays of numba-cuda's simulator, which CI
+    runs this kernel on."""
     c = cuda.grid(1)
     stride = cuda.gridsize(1)
     while c < ncell:
