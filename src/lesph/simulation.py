@@ -161,13 +161,9 @@ class Simulation:
         neighbours of i close to i in memory)."""
         t0 = time.perf_counter()
         if self.decomposed:
-            why = self.halo.beyond_reach(self.nlist.max_displacement2(self.state.x,
-                                                                      self.halo.x_mig))
-            if why:
-                raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: {why}")
-            # the halo's positions now; no reordering between migrations (it would renumber
-            # the halo), a migration sorts the owned particles by cell
-            self.halo.refresh(("x",), {"x": self.state.x})
+            # no reordering between migrations (it would renumber the halo), a migration
+            # sorts the owned particles by cell
+            self._halo_for_build(self.state.x)
             self.nlist.build(self.state.x, self.state.id)
         else:
             self.state.permute(self.nlist.reorder_and_build(self.state.x, self.state.id),
@@ -176,14 +172,20 @@ class Simulation:
             self.backend.synchronize()
         self.timers["neighbours"] += time.perf_counter() - t0
 
+    def _halo_for_build(self, x) -> None:
+        """Under MPI, before a table is built on positions x: refuse the build if a particle
+        has moved farther since the migration than the halo covers, and bring the halo's
+        positions up to date."""
+        why = self.halo.beyond_reach(self.nlist.max_displacement2(x, self.halo.x_mig))
+        if why:
+            raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: {why}")
+        self.halo.refresh(("x",), {"x": x})
+
     def _rhs(self, x, u, rho, table_checked=False):
         t0 = time.perf_counter()
         if not table_checked and not self.nlist.valid(x):
             if self.decomposed:
-                why = self.halo.beyond_reach(self.nlist.max_displacement2(x, self.halo.x_mig))
-                if why:
-                    raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: {why}")
-                self.halo.refresh(("x",), {"x": x})
+                self._halo_for_build(x)
             self.nlist.build(x, self.state.id)
             self.mid_step_builds += 1
         if self.sync_timers:
