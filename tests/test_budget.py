@@ -139,7 +139,7 @@ def test_heat_groups():
     Q = budget.heats([1.0, -2.0, -3.0, 0.5], ("pressure", "viscous", "continuity_shift",
                                               "continuity"), q_filter=0.25)
     assert Q == {"Q_nu": 2.0, "Q_T": 0.0, "Q_delta": 0.0, "Q_PST": 3.0, "Q_p": -1.5,
-                 "Q_filter": 0.25}
+                 "Q_g": 0.0, "Q_filter": 0.25}
     with pytest.raises(KeyError, match="no heat group"):
         budget.group_of("gravity")
 

@@ -38,3 +38,25 @@ def test_singular_inverse_is_identity():
     v = vector_ops(2)
     inv = nb.njit(lambda M: v.inverse(M, 1e-12))((1.0, 2.0, 2.0, 4.0))
     assert inv == (1.0, 0.0, 0.0, 1.0)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_symmetric_eigenvalue_helpers_against_numpy(dim):
+    """sym_eigenvalues_above (Sylvester's criterion) and sym_min_eigenvalue agree with
+    numpy.linalg.eigvalsh of (M + M^T)/2 on random matrices (the renormalisation fallback and
+    the free-surface lambda)."""
+    import numba as nb
+    v = vector_ops(dim)
+
+    @nb.njit
+    def both(M, t):
+        return v.sym_eigenvalues_above(M, t), v.sym_min_eigenvalue(M)
+
+    rng = np.random.default_rng(dim)
+    for _ in range(300):
+        M = rng.normal(size=(dim, dim))
+        t = float(rng.normal())
+        lam = np.linalg.eigvalsh(0.5 * (M + M.T)).min()
+        above, got = both(tuple(M.ravel()), t)
+        assert above == (lam > t)
+        assert got == pytest.approx(lam, abs=1e-12)

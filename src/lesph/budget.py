@@ -13,6 +13,9 @@ does not report):
              forms (the symmetric pressure term cancels -rho div u); not for SPS, whose mass-flux
              continuity is not the dual of its pressure term
     Q_filter energy removed by a density filter outside the right-hand side (SPS Shepard)
+    Q_g      minus the work of the body force g    P_g     (body_force, cases with walls:
+             P_g = sum_f m_f u_f . g, so Q_g = E_P(t) - E_P(0) with the potential energy
+             E_P = -sum_f m_f g . x_f; 0 without walls)
 
 Closure [docs/physics.md §7]: E_K + E_C + sum_X Q_X - (E_K + E_C)(0) = 0 up to the time-integration
 error.  Units: J (J/m per unit depth in 2D), like E_K.
@@ -28,6 +31,7 @@ GROUPS = {
     "Q_delta": ("diffusion",),
     "Q_PST": ("continuity_shift", "shifting_flux", "shifting_momentum", "divergence_correction"),
     "Q_p": ("pressure", "continuity"),
+    "Q_g": ("body_force",),
 }
 HEATS = tuple(GROUPS) + ("Q_filter",)
 

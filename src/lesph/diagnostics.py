@@ -18,16 +18,17 @@ import numpy as np
 
 from .gather import body, inline, inputs
 from .operators import geometry, gradient_pass, sph_operators
+from .particles import FLUID
 from .physics.eos import compressible_energy_i, particle_volume_i
 from .vec import vector_ops
 
-SumsIn = namedtuple("SumsIn", "u rho m rho0 c0", module=__name__)
+SumsIn = namedtuple("SumsIn", "u rho m kind rho0 c0", module=__name__)
 SumsOut = namedtuple("SumsOut", "ek ec mom mu_abs u_norm")
 HealthIn = namedtuple("HealthIn", "x u rho rho0 band lo length per", module=__name__)
 HealthOut = namedtuple("HealthOut", "flag dev")
 VolumeIn = namedtuple("VolumeIn", "m rho", module=__name__)
 VolumeOut = namedtuple("VolumeOut", "V")
-VorticityIn = inputs("VorticityIn", "u V", __name__)
+VorticityIn = inputs("VorticityIn", "u V kind", __name__)
 VorticityOut = namedtuple("VorticityOut", "omega z")
 
 # health flags of a particle, in the order they are reported
@@ -36,19 +37,22 @@ OK, NON_FINITE, OUT_OF_BAND, LOST = 0, 1, 2, 3
 
 @lru_cache(maxsize=None)
 def sums_body(DIM):
-    """Per-particle terms of the global sums: 1/2 m|u|^2, m e(rho), m u, m|u|, |u|."""
+    """Per-particle terms of the global sums: 1/2 m|u|^2, m e(rho), m u, m|u|, |u| of fluid
+    particles (wall particles count as zero: the sums are the fluid's)."""
 
     @body(f"DIM={DIM}", stage="diagnostics.sums")
     def sums(i, P, O):
+        m_i = P.m[i] if P.kind[i] == FLUID else 0.0
         u2 = 0.0
         for a in range(DIM):
-            u2 += P.u[a, i] * P.u[a, i]
-            O.mom[a, i] = P.m[i] * P.u[a, i]
-        O.ek[i] = 0.5 * P.m[i] * u2
-        O.ec[i] = P.m[i] * compressible_energy_i(P.rho[i], P.rho0, P.c0)
+            u_a = P.u[a, i] if P.kind[i] == FLUID else 0.0
+            u2 += u_a * u_a
+            O.mom[a, i] = m_i * u_a
+        O.ek[i] = 0.5 * m_i * u2
+        O.ec[i] = m_i * compressible_energy_i(P.rho[i], P.rho0, P.c0)
         u_norm = math.sqrt(u2)
         O.u_norm[i] = u_norm
-        O.mu_abs[i] = P.m[i] * u_norm
+        O.mu_abs[i] = m_i * u_norm
 
     return sums
 
@@ -94,7 +98,7 @@ def volume_body():
 @lru_cache(maxsize=None)
 def vorticity_body(DIM):
     """omega_i = curl of the renormalised velocity gradient G^L_i (scalar in 2D, vector in 3D),
-    z_i = 1/2 V_i |omega_i|^2."""
+    z_i = 1/2 V_i |omega_i|^2 (0 on wall particles)."""
     v = vector_ops(DIM)
     op = sph_operators(DIM)
 
@@ -104,14 +108,14 @@ def vorticity_body(DIM):
             B, G, grho, S = acc
             w = v.curl(op.renormalised_vector(G, op.correction_inverse(B)))
             O.omega[i] = w
-            O.z[i] = 0.5 * P.V[i] * w * w
+            O.z[i] = 0.5 * P.V[i] * w * w if P.kind[i] == FLUID else 0.0
     else:
         @inline
         def finish(i, c, acc, P, O):
             B, G, grho, S = acc
             w = v.curl(op.renormalised_vector(G, op.correction_inverse(B)))
             v.store(O.omega, i, w)
-            O.z[i] = 0.5 * P.V[i] * v.dot(w, w)
+            O.z[i] = 0.5 * P.V[i] * v.dot(w, w) if P.kind[i] == FLUID else 0.0
 
     return gradient_pass(DIM, finish, "diagnostics.vorticity", "omega", CORRECTED=True,
                          VELOCITY=True)
@@ -127,6 +131,7 @@ class Diagnostics:
         # the owned particles, and the sums over every process's
         self.halo = halo or Halo(backend)
         self._arrays: dict = {}
+        self._fluid = None
 
     def _work(self, kind: str, n: int):
         """The work arrays of one diagnostic for n particles (made on first use: a run that
@@ -144,13 +149,14 @@ class Diagnostics:
             self._arrays[kind] = a
         return a
 
-    def summary(self, u, rho, m, rho0, c0) -> dict:
-        """E_K, E_C, momentum P_x.., sum m|u|, max|u|, rho_min, rho_max."""
+    def summary(self, u, rho, m, rho0, c0, kind=None) -> dict:
+        """E_K, E_C, momentum P_x.., sum m|u|, max|u| of the fluid (``kind``: the particle
+        kinds, None for all fluid); rho_min, rho_max of all particles."""
         be, halo = self.backend, self.halo
         n = u.shape[1]
         k = halo.owned(n)
         o = self._work("sums", n)
-        be.launch(sums_body(self.dim), k, SumsIn(u, rho, m, rho0, c0), o)
+        be.launch(sums_body(self.dim), k, SumsIn(u, rho, m, self._kinds(kind, n), rho0, c0), o)
         out = {"E_K": float(halo.sum(o.ek)), "E_C": float(halo.sum(o.ec))}
         mom = be.to_host(halo.sum(o.mom, axis=1))
         for a, c in enumerate("xyz"[: self.dim]):
@@ -195,15 +201,22 @@ class Diagnostics:
         best = halo.pick(mine)
         return best[2], np.array(best[3]), best[4]
 
-    def vorticity(self, x, u, V, nlist, h):
+    def vorticity(self, x, u, V, nlist, h, kind=None):
         """omega from the renormalised velocity gradient [docs/physics.md §9.1]: (n,) in 2D, (3, n)
         in 3D; units 1/s.  Also fills the enstrophy density of :meth:`enstrophy`."""
         n = x.shape[1]
         o = self._work("vorticity", n)
         self.halo.refresh(("x", "u", "V"), {"x": x, "u": u, "V": V})
         self.backend.launch(vorticity_body(self.dim), self.halo.owned(n),
-                            VorticityIn(*geometry(x, nlist, h), u, V), o)
+                            VorticityIn(*geometry(x, nlist, h), u, V, self._kinds(kind, n)), o)
         return o.omega
+
+    def _kinds(self, kind, n):
+        if kind is None:
+            if self._fluid is None or self._fluid.shape[0] != n:
+                self._fluid = self.backend.zeros(n, dtype=np.int64)
+            return self._fluid
+        return kind
 
     def volumes(self, m, rho):
         """V_i = m_i / rho_i (a work array, overwritten by the next call)."""
@@ -212,8 +225,9 @@ class Diagnostics:
         self.backend.launch(volume_body(), self.halo.owned(n), VolumeIn(m, rho), o)
         return o.V
 
-    def enstrophy(self, x, u, rho, m, nlist, h) -> float:
-        """Enstrophy Z = 1/2 sum_i V_i |omega_i|^2 (m^2/s^2 per unit depth in 2D); the standard
-        definition, not given in the seed."""
-        self.vorticity(x, u, self.volumes(m, rho), nlist, h)
+    def enstrophy(self, x, u, rho, m, nlist, h, kind=None) -> float:
+        """Enstrophy Z = 1/2 sum_f V_f |omega_f|^2 over fluid particles (m^2/s^2 per unit depth
+        in 2D); the standard definition, not given in the seed.  Near a wall omega sees the
+        walls' state velocity (their prescribed u)."""
+        self.vorticity(x, u, self.volumes(m, rho), nlist, h, kind)
         return float(self.halo.sum(self._arrays["vorticity"].z))

@@ -113,16 +113,25 @@ def outputs(name: str, module: str, **kinds: str) -> type:
     return t
 
 
-def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool = True):
+@inline
+def _always(i, P):
+    return True
+
+
+def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool = True,
+                active=None):
     """The neighbour loop of lesph: a :class:`Body` that, for particle i, runs ``init``, then
     ``pair`` for every table entry j with 0 < |x_ji| < R (``coincident=True`` also admits
-    |x_ji| = 0, where grad W = 0 but W does not vanish), then ``finish``.
+    |x_ji| = 0, where grad W = 0 but W does not vanish), then ``finish``.  ``active(i, P)``,
+    if given, is an inline predicate: where it is False the loop is skipped and ``finish``
+    gets the accumulators of ``init`` (the wall pass, whose fluid particles gather nothing).
 
     ``vec`` is :func:`lesph.vec.vector_ops` of the dimension.  The box arrays become tuples once
     per particle (``vec.tup``), so the pair loop handles scalars and tuples only.
     """
     load, tup, disp, dot = vec.load, vec.tup, vec.disp, vec.dot
     F = wendland_c2_F
+    ACTIVE = _always if active is None else active
 
     def gather(i, P, O):
         x, nbr = P.x, P.nbr
@@ -130,7 +139,7 @@ def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool
         h, norm, R2 = P.h, P.kernel_norm, P.R2
         xi = load(x, i)
         c, acc = init(i, P)
-        for k in range(P.nnbr[i]):
+        for k in range(P.nnbr[i] if ACTIVE(i, P) else 0):
             j = nbr[i, k]
             x_ji = disp(xi, load(x, j), length, per)
             r2 = dot(x_ji, x_ji)

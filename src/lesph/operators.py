@@ -30,6 +30,11 @@ from .vec import namespace, vector_ops
 
 # |det B_i| at or below which B_i is treated as singular (an isolated particle): L_i = I
 DET_TINY = 1e-12
+# the smallest eigenvalue of B_i at or below which it is ill-conditioned and L_i = I: 0.2, the
+# bound under which Marrone et al. 2010 (J. Comput. Phys. 229, §2.2) find only free-surface
+# particles with a strongly truncated support (B_i ~ I inside the fluid; ~0.5 on a flat free
+# surface, where L_i still restores linear fields)   [docs/physics.md §11.4]
+LAMBDA_ILL = 0.2
 
 
 def geometry(x, nlist, h) -> tuple:
@@ -68,7 +73,11 @@ def sph_operators(DIM: int):
 
     @inline
     def correction_inverse(B):
-        """L_i = B_i^-1; the identity where B_i is singular   [Headway eq. 20]."""
+        """L_i = B_i^-1; the identity where B_i is singular or ill-conditioned (smallest
+        eigenvalue of its symmetric part <= LAMBDA_ILL)   [Headway eq. 20; docs/physics.md
+        §11.4]."""
+        if not v.sym_eigenvalues_above(B, LAMBDA_ILL):
+            return v.identity()
         return v.inverse(B, DET_TINY)
 
     @inline

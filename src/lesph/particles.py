@@ -1,11 +1,18 @@
 """Particle state as a structure of arrays; vectors stored (DIM, n), float64, on a backend's
-device (host NumPy arrays for the CPU backend)."""
+device (host NumPy arrays for the CPU backend).
+
+Every particle has a *kind*: :data:`FLUID`, or :data:`WALL` for the fixed boundary particles of
+a case with solid walls (:mod:`lesph.schemes.walls`).  A wall particle never moves; its ``u``
+is the prescribed wall velocity (zero, or the lid speed of a moving wall) and its ``rho`` is
+not integrated (the wall pass extrapolates its pressure and density from the fluid)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+
+FLUID, WALL = 0, 1
 
 
 @dataclass
@@ -17,20 +24,27 @@ class Particles:
     rho: np.ndarray    # (n,) densities (kg/m^3)
     m: np.ndarray      # (n,) masses (kg), constant
     id: np.ndarray     # (n,) int64 original index, follows the particle through reorderings
+    kind: np.ndarray | None = None   # (n,) int64 FLUID or WALL (None: all fluid)
 
     def __post_init__(self):
+        if self.kind is None:
+            self.kind = np.full(self.id.shape, FLUID, dtype=np.int64) \
+                if isinstance(self.id, np.ndarray) else None
+        if self.kind is None:
+            raise ValueError("kind must be given for device arrays")
         for f in ("x", "u", "rho", "m"):
             if getattr(self, f).dtype != np.float64:
                 raise ValueError(f"{f} must be float64, got {getattr(self, f).dtype}")
-        if self.id.dtype != np.int64:
-            raise ValueError(f"id must be int64, got {self.id.dtype}")
+        for f in ("id", "kind"):
+            if getattr(self, f).dtype != np.int64:
+                raise ValueError(f"{f} must be int64, got {getattr(self, f).dtype}")
         d, n = self.x.shape
         if d not in (2, 3):
             raise ValueError(f"positions must be (DIM, n) with DIM 2 or 3, got {self.x.shape}")
         for name in ("u",):
             if getattr(self, name).shape != (d, n):
                 raise ValueError(f"{name} must have shape {(d, n)}")
-        for name in ("rho", "m", "id"):
+        for name in ("rho", "m", "id", "kind"):
             if getattr(self, name).shape != (n,):
                 raise ValueError(f"{name} must have shape {(n,)}")
 
@@ -42,7 +56,7 @@ class Particles:
     def n(self) -> int:
         return self.x.shape[1]
 
-    FIELDS = ("x", "u", "rho", "m", "id")
+    FIELDS = ("x", "u", "rho", "m", "id", "kind")
 
     def to(self, backend) -> "Particles":
         """The same particles with every array moved to ``backend``'s device."""

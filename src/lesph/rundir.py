@@ -262,6 +262,8 @@ class RunDir:
         def read():
             nonlocal arrays
             arrays, attrs = io.read_checkpoint(path)
+            if "id" in arrays and "kind" not in arrays:      # written before walls existed
+                arrays["kind"] = np.zeros_like(arrays["id"])
             return self._check(sim, path, arrays, attrs)
         scalars = self.collective(read)
         t, step, dt, dt_limit, snapshot_index, wall_offset, builds, n_series, work, q_filter, \

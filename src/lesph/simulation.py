@@ -71,7 +71,7 @@ class Simulation:
                                                 self.backend, self.halo)
         self.scheme.budget = bool(num["energy_budget"])
         # int_0^t P_X dt per budget term, the Shepard-filter energy loss, and E_K + E_C at t=0
-        self.work = np.zeros(len(self.scheme.BUDGET_TERMS))
+        self.work = np.zeros(len(self.scheme.budget_terms))
         self.q_filter = 0.0
         self.E0 = None
         self.integrator = RK4(self.backend)
@@ -191,7 +191,7 @@ class Simulation:
         if self.sync_timers:
             self.backend.synchronize()
         t1 = time.perf_counter()
-        r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist)
+        r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist, kind=self.state.kind)
         if self.sync_timers:
             self.backend.synchronize()
         self.rhs_evals += 1
@@ -270,7 +270,8 @@ class Simulation:
     # ------------------------------------------------------------------ diagnostics
     def summary(self) -> dict:
         st = self.state
-        return self.diagnostics.summary(st.u, st.rho, st.m, self.setup.rho0, self.setup.c0)
+        return self.diagnostics.summary(st.u, st.rho, st.m, self.setup.rho0, self.setup.c0,
+                                        st.kind)
 
     def series_columns(self) -> list[str]:
         dims = "xyz"[: self.setup.dim]
@@ -280,7 +281,7 @@ class Simulation:
 
     def heats(self) -> dict[str, float]:
         """Q_X = -int P_X dt of the budget groups so far (J)  [docs/physics.md §7]."""
-        return budget.heats(self.work, self.scheme.BUDGET_TERMS, self.q_filter)
+        return budget.heats(self.work, self.scheme.budget_terms, self.q_filter)
 
     def valid_table(self) -> None:
         # the next step would rebuild here too, so this keeps runs and restarts identical
@@ -294,7 +295,8 @@ class Simulation:
         s = self.summary()
         if self.E0 is None:
             self.E0 = s["E_K"] + s["E_C"]
-        Z = self.diagnostics.enstrophy(st.x, st.u, st.rho, st.m, self.nlist, self.setup.h)
+        Z = self.diagnostics.enstrophy(st.x, st.u, st.rho, st.m, self.nlist, self.setup.h,
+                                       st.kind)
         row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"], Z]
         row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
         row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"]]
@@ -311,13 +313,14 @@ class Simulation:
         """Per-particle fields of the current state for a snapshot (host arrays)."""
         st = self.state
         self.valid_table()
-        return self.state_fields() | self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist)
+        return self.state_fields() | self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist,
+                                                        kind=st.kind)
 
     def state_fields(self) -> dict:
         """The integrated and constant per-particle fields but x, by snapshot name (host)."""
         be, st = self.backend, self.state
         return {"velocity": be.to_host(st.u), "rho": be.to_host(st.rho), "m": be.to_host(st.m),
-                "id": be.to_host(st.id)}
+                "id": be.to_host(st.id), "kind": be.to_host(st.kind)}
 
     def wall(self) -> float:
         """Wall seconds spent on this run, restarts included."""

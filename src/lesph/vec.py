@@ -13,6 +13,8 @@ for reference counting, which cost 40 % on one thread and most of the 2-thread s
 
 from __future__ import annotations
 
+import math
+
 import types
 from functools import lru_cache
 
@@ -65,6 +67,10 @@ def vector_ops(DIM: int) -> types.ModuleType:
             return (0.0, 0.0, 0.0, 0.0)
 
         @_jit
+        def identity():
+            return (1.0, 0.0, 0.0, 1.0)
+
+        @_jit
         def outer_axpy(s, a, b, M):
             """M + s a⊗b  (row-major)."""
             return (M[0] + s * a[0] * b[0], M[1] + s * a[0] * b[1],
@@ -110,6 +116,19 @@ def vector_ops(DIM: int) -> types.ModuleType:
         @_jit
         def det(M):
             return M[0] * M[3] - M[1] * M[2]
+
+        @_jit
+        def sym_eigenvalues_above(M, t):
+            """Whether every eigenvalue of the symmetric part (M + M^T)/2 exceeds t: the leading
+            principal minors of (M + M^T)/2 - t I are all positive (Sylvester's criterion)."""
+            a, d, b = M[0] - t, M[3] - t, 0.5 * (M[1] + M[2])
+            return a > 0.0 and a * d - b * b > 0.0
+
+        @_jit
+        def sym_min_eigenvalue(M):
+            """The smallest eigenvalue of the symmetric part (M + M^T)/2."""
+            a, d, b = M[0], M[3], 0.5 * (M[1] + M[2])
+            return 0.5 * (a + d) - math.sqrt(0.25 * (a - d) * (a - d) + b * b)
 
         @_jit
         def inverse(M, tiny):
@@ -161,6 +180,10 @@ def vector_ops(DIM: int) -> types.ModuleType:
         @_jit
         def mzero():
             return (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+        @_jit
+        def identity():
+            return (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
 
         @_jit
         def outer_axpy(s, a, b, M):
@@ -217,6 +240,34 @@ def vector_ops(DIM: int) -> types.ModuleType:
         def det(M):
             return (M[0] * (M[4] * M[8] - M[5] * M[7]) + M[1] * (M[5] * M[6] - M[3] * M[8])
                     + M[2] * (M[3] * M[7] - M[4] * M[6]))
+
+        @_jit
+        def sym_eigenvalues_above(M, t):
+            """Whether every eigenvalue of S = (M + M^T)/2 exceeds t: the leading principal
+            minors of S - t I are all positive (Sylvester's criterion; no trigonometry, so it
+            compiles to call-free PTX)."""
+            a, e, f = M[0] - t, M[4] - t, M[8] - t
+            s01, s02, s12 = 0.5 * (M[1] + M[3]), 0.5 * (M[2] + M[6]), 0.5 * (M[5] + M[7])
+            m2 = a * e - s01 * s01
+            m3 = a * (e * f - s12 * s12) - s01 * (s01 * f - s12 * s02) + s02 * (s01 * s12 - e * s02)
+            return a > 0.0 and m2 > 0.0 and m3 > 0.0
+
+        @_jit
+        def sym_min_eigenvalue(M):
+            """The smallest eigenvalue of the symmetric part S = (M + M^T)/2, by the
+            trigonometric solution of its characteristic cubic (Smith 1961, Commun. ACM 4)."""
+            s01, s02, s12 = 0.5 * (M[1] + M[3]), 0.5 * (M[2] + M[6]), 0.5 * (M[5] + M[7])
+            off = s01 * s01 + s02 * s02 + s12 * s12
+            q = (M[0] + M[4] + M[8]) / 3.0
+            if off == 0.0:
+                return min(M[0], min(M[4], M[8]))
+            a, e, f = M[0] - q, M[4] - q, M[8] - q
+            p = math.sqrt((a * a + e * e + f * f + 2.0 * off) / 6.0)
+            # det((S - q I) / p) / 2, clamped to [-1, 1] against round-off
+            r = (a * (e * f - s12 * s12) - s01 * (s01 * f - s12 * s02)
+                 + s02 * (s01 * s12 - e * s02)) / (2.0 * p * p * p)
+            r = min(1.0, max(-1.0, r))
+            return q + 2.0 * p * math.cos(math.acos(r) / 3.0 + 2.0 * math.pi / 3.0)
 
         @_jit
         def inverse(M, tiny):

@@ -4,8 +4,8 @@ every kernel of the CUDA backend itself (reductions, cell sort, permutations).
 
 No GPU is needed: numba-cuda compiles through the NVVM library of the CUDA toolkit wheels
 (``pip install -e '.[test]'`` installs them).  The bodies are collected by running every
-scheme (2D and 3D, energy budget on), simulation steps, the Shepard filter, the packing and
-the MLS gridding on a CPU backend that records what it launches; the test then checks that
+scheme (2D and 3D, energy budget on), simulation steps, the Shepard filter, the packing,
+the MLS gridding and a step of the still tank (walls, gravity, free surface) per scheme on a CPU backend that records what it launches; the test then checks that
 every body factory lesph made in this process was among them.  Where numba-cuda cannot
 compile (not installed), the test fails and names the reason: docs/usage.md, "PTX check".
 """
@@ -72,6 +72,13 @@ def recorded(monkeypatch_module):
                         ("taylor_green_3d", {"L_dx": 14})):
         sim = lesph.simulation.Simulation(resolve({"case": case, "scheme": "sps",
                                                    "sps": {"shepard_every": 1}, case: extra}))
+        sim.initialise()
+        sim.step()
+        sim.record()
+    # walls, gravity and the free surface (the wall passes and the rates with walls), every scheme
+    for scheme in SCHEMES:
+        sim = lesph.simulation.Simulation(resolve({"case": "hydrostatic_tank", "scheme": scheme,
+                                                   "hydrostatic_tank": {"H_dx": 10}}))
         sim.initialise()
         sim.step()
         sim.record()

@@ -25,6 +25,18 @@ TG3 = ["taylor_green_3d", "--set", "taylor_green_3d.L_dx=24", "--set", "scheme=s
        "--set", "output.series_every=1", "--quiet"]
 
 
+# walls: the still tank (free surface, ql_delta_les) and the channel (periodic in x, sps)
+WALLS = {
+    "tank": ["hydrostatic_tank", "--set", "hydrostatic_tank.H_dx=20", "--set",
+             "scheme=ql_delta_les", "--set", "numerics.threads=1", "--set", "time.max_steps=40",
+             "--set", "output.series_every=1", "--set", "output.snapshot_every=0", "--quiet"],
+    "channel": ["poiseuille", "--set", "poiseuille.H_dx=24", "--set", "poiseuille.length_dx=32",
+                "--set", "scheme=sps", "--set", "numerics.threads=1", "--set",
+                "time.max_steps=40", "--set", "output.series_every=1", "--set",
+                "output.snapshot_every=0", "--quiet"],
+}
+
+
 def run(ranks, args, out: Path, *more):
     r = lesph(ranks, "run", *args, *more, "--out", out)
     assert r.returncode == 0, r.stderr
@@ -59,6 +71,15 @@ def last_snapshot(run: Path) -> dict:
     pts, data = lio.read_vtp(run / rel)
     order = np.argsort(data["id"])
     return {k: np.ascontiguousarray(v[..., order]) for k, v in (data | {"points": pts}).items()}
+
+
+@pytest.mark.parametrize("case", sorted(WALLS))
+def test_wall_cases_are_bitwise_on_two_ranks(tmp_path, case):
+    """Walls (their extrapolated state crosses rank boundaries through the halo), gravity and
+    the free-surface passes: 40 steps on 2 ranks, the serial state and time series bitwise."""
+    ref = run(0, WALLS[case], tmp_path / "serial")
+    d = differences(ref, run(2, WALLS[case], tmp_path / "r2"))
+    assert all(v == 0.0 for v in d.values()), d
 
 
 @pytest.mark.parametrize("ranks", [3])

@@ -1,7 +1,8 @@
 """Built-in cases.  Each module defines NAME, DOC, PARAMS (Param specs), DEFAULTS (for the other
 sections), ``setup(params) -> Setup`` and ``particles(params, setup) -> Particles``."""
 
-from . import decaying_turbulence, taylor_green, taylor_green_3d
+from . import decaying_turbulence, hydrostatic_tank, poiseuille, taylor_green, taylor_green_3d
 
-CASES = {m.NAME: m for m in (taylor_green, taylor_green_3d, decaying_turbulence)}
+CASES = {m.NAME: m for m in (taylor_green, taylor_green_3d, decaying_turbulence,
+                             hydrostatic_tank, poiseuille)}
 DEFAULT_CASE = taylor_green.NAME

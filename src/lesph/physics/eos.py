@@ -30,3 +30,11 @@ def compressible_energy_i(rho_i, rho0, c0):
     so that d(m e)/dt = V (p/rho) drho/dt.  Units: J/kg.
     """
     return c0 * c0 * (math.log(rho_i / rho0) + rho0 / rho_i - 1.0)
+
+
+@physics
+def density_linear_i(p_i, rho0, c0):
+    """The inverse of the linear equation of state  rho_i = rho0 + p_i / c0^2   [docs/physics.md
+    §6.1]: the density of a wall particle from its extrapolated pressure (§11.1).
+    Units: kg m^-3."""
+    return rho0 + p_i / (c0 * c0)

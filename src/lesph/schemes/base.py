@@ -13,6 +13,7 @@ from ..halo import Halo
 from ..operators import geometry
 from ..physics.eos import particle_volume_i, pressure_linear_i
 from ..physics.timestep import dt_acoustic, dt_force, dt_viscous
+from . import walls
 from .stages import Pass, allocate, check_stages, run_stages, term_weight
 
 
@@ -28,6 +29,14 @@ class Setup:
     c0: float      # artificial sound speed
     nu: float      # kinematic viscosity
     U: float       # reference velocity (U_max of the case)
+    walls: bool = False                 # the case has wall particles (lesph.schemes.walls)
+    g: tuple[float, ...] | None = None  # body force per unit mass (m/s^2); walls only
+    free_surface: bool = False          # the fluid has a free surface (lesph.schemes.free_surface)
+
+    @property
+    def body_force(self) -> tuple[float, ...]:
+        """g as a tuple of DIM components (zeros without one)."""
+        return tuple(self.g) if self.g is not None else (0.0,) * self.dim
 
 
 @dataclass
@@ -92,8 +101,14 @@ class Scheme:
         self.backend = backend
         self.halo = halo or Halo(backend)
         self.budget = False
+        # with walls, the stage list completed by the wall passes and the body force, whose
+        # power is one more budget term  [lesph.schemes.walls]
+        self.stages, self.rate_fields = (
+            walls.complete(self.STAGES, self.RATES, setup.free_surface) if setup.walls
+            else (self.STAGES, self.RATES))
+        self.budget_terms = self.BUDGET_TERMS + ((walls.BODY_FORCE,) if setup.walls else ())
         self.consts = self.constants() | {term_weight(t): 1.0 for t in self.WEIGHTED_TERMS}
-        check_stages(self.name, self.STAGES, self.consts)
+        check_stages(self.name, self.stages, self.consts)
         for stages in self.EXTRA_STAGES.values():
             check_stages(self.name, stages, self.consts)
         self.scalars: dict = {}        # reductions of the last right-hand side
@@ -104,7 +119,9 @@ class Scheme:
     def constants(self) -> dict:
         """Scalar inputs of the bodies, by name."""
         s = self.setup
-        return {"rho0": s.rho0, "c0": s.c0, "nu": s.nu}
+        # g: zeros without walls (a periodic case has no body force; its bodies never read it)
+        return {"rho0": s.rho0, "c0": s.c0, "nu": s.nu,
+                "g": self.backend.constant(np.array(s.body_force, dtype=np.float64))}
 
     def filters_now(self, step: int) -> bool:
         """Whether after_step will change the state at this step (outside the budget)."""
@@ -128,20 +145,26 @@ class Scheme:
             return tuple(terms), False
         return self.TERMS, True
 
-    def rhs(self, x, u, rho, m, nlist, terms=None) -> Rates:
-        """The rates of the selected terms (default: the scheme's), by walking STAGES.
+    def rhs(self, x, u, rho, m, nlist, terms=None, kind=None) -> Rates:
+        """The rates of the selected terms (default: the scheme's), by walking the stage list
+        (STAGES, completed by the wall passes in a case with walls, whose particle kinds
+        ``kind`` it then needs).
 
         The returned arrays are the scheme's work arrays, overwritten by the next call."""
         terms = self.check_terms(terms)
         self.consts.update({term_weight(t): float(t in terms) for t in self.WEIGHTED_TERMS})
-        f = self.run("rhs", self.STAGES, terms, x, u, rho, m, nlist)
+        f = self.run("rhs", self.stages, terms, x, u, rho, m, nlist, kind)
         self.last = f
-        dxdt, dudt, drhodt = (f[k] for k in self.RATES)
+        dxdt, dudt, drhodt = (f[k] for k in self.rate_fields)
         return Rates(dxdt, dudt, drhodt, self.scalars.get("power") if self.budget else None)
 
-    def run(self, key: str, stages, terms, x, u, rho, m, nlist) -> dict:
+    def run(self, key: str, stages, terms, x, u, rho, m, nlist, kind=None) -> dict:
         """Every field of the stage list ``stages`` (named ``key``) on this state; the bodies
         and work arrays are made once per (terms, budget) and per particle count."""
+        if kind is None:
+            if self.setup.walls:
+                raise ValueError("a case with walls needs the particle kinds")
+            kind = self._all_fluid(x.shape[1])
         bkey = (key, terms, self.budget)
         if bkey not in self._bodies:
             self._bodies[bkey] = [p.body(self, terms) for p in stages]
@@ -149,11 +172,17 @@ class Scheme:
         okey = (key, n, self.budget)
         if okey not in self._outs:
             self._outs = {k: o for k, o in self._outs.items() if k[1] == n} | {okey: [
-                allocate(self.backend, p.Out, n, self.dim, len(self.BUDGET_TERMS), self.budget)
+                allocate(self.backend, p.Out, n, self.dim, len(self.budget_terms), self.budget)
                 for p in stages]}
         return run_stages(stages, self._bodies[bkey], self._outs[okey], self.backend, self.halo,
-                          {"x": x, "u": u, "rho": rho, "m": m},
+                          {"x": x, "u": u, "rho": rho, "m": m, "kind": kind},
                           geometry(x, nlist, self.setup.h), self.consts, self.scalars)
+
+    def _all_fluid(self, n: int):
+        """Kinds of n fluid particles (a periodic case: no pass reads them)."""
+        if getattr(self, "_fluid_kind", None) is None or self._fluid_kind.shape[0] != n:
+            self._fluid_kind = self.backend.zeros(n, dtype=np.int64)
+        return self._fluid_kind
 
     def eddy_viscosity_max(self) -> float:
         """max_i nu^T_i of the last right-hand side (0 for schemes without an LES viscosity)."""
@@ -176,10 +205,11 @@ class Scheme:
     def after_step(self, sim) -> None:
         """Hook run at the end of every step (e.g. a density filter); default: nothing."""
 
-    def fields(self, x, u, rho, m, nlist) -> dict[str, np.ndarray]:
+    def fields(self, x, u, rho, m, nlist, kind=None) -> dict[str, np.ndarray]:
         """Per-particle fields for snapshots, as host arrays: p, V and the scheme's SNAPSHOT
-        fields, all from one right-hand side evaluated on this state."""
-        self.rhs(x, u, rho, m, nlist)
+        fields, all from one right-hand side evaluated on this state (on walls: their
+        extrapolated pressure and volume)."""
+        self.rhs(x, u, rho, m, nlist, kind=kind)
         be = self.backend
         out = {"p": be.to_host(self.last["p"]).copy(), "V": be.to_host(self.last["V"]).copy()}
         out.update({name: be.to_host(self.last[f]).copy() for f, name in self.SNAPSHOT.items()})

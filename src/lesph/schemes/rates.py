@@ -33,7 +33,9 @@ from ..gather import inline, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import sph_operators
 from ..physics.continuity import shifting_mass_flux_ij, velocity_divergence_ij
-from ..physics.density_diffusion import density_diffusion_ij, psi_dot_gradW_ij
+from ..physics.density_diffusion import (density_diffusion_ij, hydrostatic_density_difference_ji,
+                                         psi_dot_gradW_ij)
+from ..particles import WALL
 from ..physics.energy import term_power_i
 from ..physics.momentum import (pi_ij, pressure_acceleration_ij, shifting_divergence_correction_ij,
                                 shifting_momentum_ij, viscous_acceleration_ij)
@@ -55,12 +57,17 @@ def budget_columns(budget_terms) -> tuple[int, ...]:
 
 @lru_cache(maxsize=None)
 def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=False,
-               columns=(), SELECT=False):
+               columns=(), SELECT=False, HYDROSTATIC=False, WALLS=False):
     """The rates body of ``terms`` (a subset of TERMS).  ``columns``: where each of
     BUDGET_COLUMNS goes in the power array pw (budget_columns of the scheme's BUDGET_TERMS).
     SELECT: every term is also multiplied by its run-time weight ``w_<term>`` (1 or 0), so that
     one compiled body gives any subset of ``terms`` (the term-by-term evaluations of the tests);
     without it the weights are the constant 1, folded away, and the selection is compile-time.
+    HYDROSTATIC: the Molteni-Colagrossi psi (PSI_CORRECTED False) less the hydrostatic density
+    difference of the body force g (a case with walls).  WALLS: at a fluid-wall pair the
+    corrected psi takes the fluid particle's <grad rho>^L_i for both ends (docs/physics.md
+    §11.3): a wall particle's own gradient reaches wall particles out of the fluid's reach, whose
+    extrapolated state is undefined.
 
     Inputs: geometry, u, rho, p, V, rho0, nu, K, the weights; du (TRANSPORT); gL
     (PSI_CORRECTED); D_norm, C_S, C_delta, ell (LES terms); delta_ij (CONSTANT_DELTA: its
@@ -124,8 +131,11 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
             drho += d
             e_flux += d
         if DIFFUSION:
-            gL_j = load(P.gL, j) if PSI_CORRECTED else zero()
-            psi = psi_dot_gradW_ij(rho_i, P.rho[j], dot(gL_i, x_ji), dot(gL_j, x_ji), r2,
+            gL_j = (gL_i if WALLS and P.kind[j] == WALL else load(P.gL, j)) if PSI_CORRECTED \
+                else zero()
+            drho_H = hydrostatic_density_difference_ji(P.rho0, P.c0, dot(v.tup(P.g), x_ji)) \
+                if HYDROSTATIC else 0.0
+            psi = psi_dot_gradW_ij(rho_i, P.rho[j], dot(gL_i, x_ji), dot(gL_j, x_ji), drho_H, r2,
                                    x_ji_dot_gradW(F, r2))
             delta_ij = P.delta_ij if CONSTANT_DELTA else \
                 smagorinsky_viscosity(P.C_delta, P.ell, D_ij)
@@ -195,7 +205,8 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
                 O.pw[i, Q_CSHIFT] = term_power_i(m_i, 0.0, w_i, e_cshift)
 
     opts = (f"terms={tuple(sorted(terms))},transport={TRANSPORT},psi_corrected={PSI_CORRECTED},"
-            f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns},select={SELECT}")
+            f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns},select={SELECT},"
+            f"hydrostatic={HYDROSTATIC},walls={WALLS}")
     return pair_gather(v, init, pair, finish, "schemes.rates", f"DIM={DIM},{opts}",
                        coincident=False)
 
@@ -204,9 +215,11 @@ def for_scheme(scheme, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA):
     """The rates body of a scheme for a term selection (:meth:`Scheme.compiled`)."""
     compiled, select = scheme.compiled(terms)
     return rates_body(scheme.dim, compiled, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA,
-                      scheme.budget, budget_columns(scheme.BUDGET_TERMS), select)
+                      scheme.budget, budget_columns(scheme.BUDGET_TERMS), select,
+                      scheme.setup.walls and not PSI_CORRECTED, scheme.setup.walls)
 
 
 def rates_inputs(name: str, fields: str, module: str):
-    """The input type of a rates pass: the geometry, ``fields`` and the term weights."""
-    return weighted_inputs(name, fields, module, TERMS)
+    """The input type of a rates pass: the geometry, ``fields``, the body force g, c0 and the
+    term weights; ``kind`` (walls)."""
+    return weighted_inputs(name, fields + " kind g c0", module, TERMS)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-from ..config import Param
+from ..config import ConfigError, Param
 from ..gather import MATRIX, POWER, SCALAR, VECTOR, inline, inputs, outputs, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import gradient_pass, kernel_sum_pass, sph_operators
@@ -193,6 +193,14 @@ class SPS(Scheme):
         return {**super().constants(), "C_s": self.params["C_s"], "C_I": self.params["C_I"],
                 "Delta": s.dx / math.sqrt(s.dim), "eta2": ETA2_OVER_H2 * s.h * s.h}
 
+    def __init__(self, params, setup, backend, halo=None):
+        if setup.walls and params["shepard_every"]:
+            # the filter would average the walls' stored densities, which the wall pass
+            # replaces in every right-hand side: it is defined for fluid-only boxes
+            raise ConfigError("sps.shepard_every: the Shepard filter is not available in a case "
+                              "with walls; leave it at 0")
+        super().__init__(params, setup, backend, halo)
+
     def filters_now(self, step):
         N = self.params["shepard_every"]
         return bool(N) and step % N == 0
@@ -203,5 +211,5 @@ class SPS(Scheme):
             sim.valid_table()
             st = sim.state
             f = self.run("shepard", self.EXTRA_STAGES["shepard"], (), st.x, st.u, st.rho, st.m,
-                         sim.nlist)
+                         sim.nlist, st.kind)
             st.rho = self.backend.copy(f["rho_shepard"])

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from ..gather import GEOMETRY_FIELDS, MATRIX, POWER, SCALAR, VECTOR, inputs
 
-STATE_FIELDS = ("x", "u", "rho", "m")
+STATE_FIELDS = ("x", "u", "rho", "m", "kind")
 REDUCTIONS = ("max", "sum")
 
 
@@ -50,6 +50,9 @@ class Pass:
              gather).  Empty for a pointwise pass.
     reduce:  ``(scalar, "max" | "sum", output)`` reductions over particles after the pass.
     source:  where the equations come from (docs/physics.md section, paper equation), for readers.
+    replaces: the outputs are new values of fields that exist already (the boundary passes of
+             :mod:`lesph.schemes.walls`: wall values completed, fluid values copied); later
+             passes read the new arrays, and the halo refreshes them again.
     """
 
     name: str
@@ -59,6 +62,7 @@ class Pass:
     reads: tuple[str, ...] = ()
     reduce: tuple[tuple[str, str, str], ...] = ()
     source: str = ""
+    replaces: bool = False
 
     @property
     def gathers(self) -> bool:
@@ -86,8 +90,9 @@ def check_stages(scheme_name: str, stages, constants) -> None:
         if not p.gathers and p.reads:
             raise ValueError(f"{where}: a pointwise pass reads nothing at neighbours")
         for f in p.Out._fields:
-            if f in have:
-                raise ValueError(f"{where}: output {f!r} is already a field")
+            if (f in have) != p.replaces:
+                raise ValueError(f"{where}: output {f!r} is " + (
+                    "already a field" if f in have else "not a field it could replace"))
             have.add(f)
         for s, op, f in p.reduce:
             if op not in REDUCTIONS or f not in p.Out._fields:
@@ -103,7 +108,7 @@ def allocate(backend, Out: type, n: int, dim: int, n_budget: int, budget: bool):
 
 def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple,
                constants: dict, scalars: dict) -> dict:
-    """Run the passes in order on ``state`` (x, u, rho, m); returns every field by name.
+    """Run the passes in order on ``state`` (x, u, rho, m, kind); returns every field by name.
 
     bodies, outs: per pass, the specialised body and its output arrays.  Before a gather the
     halo refreshes the fields it reads at neighbours; after each pass its reductions are
@@ -122,6 +127,8 @@ def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple
                    for k in p.In._fields))
         backend.launch(b, n, P, out)
         fields.update(zip(p.Out._fields, out))
+        if p.replaces:               # new arrays: their halo copies are not those refreshed
+            fresh.difference_update(p.Out._fields)
         for s, op, f in p.reduce:
             a = fields[f]
             # a max of a scalar per particle; a sum of the power array (n, terms) over particles

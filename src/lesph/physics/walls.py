@@ -1,0 +1,37 @@
+"""Solid walls of fixed boundary particles: the wall state extrapolated from the fluid
+(Adami, Hu & Adams 2012, J. Comput. Phys. 231, 7057-7075)   [docs/physics.md §11.1].
+
+For a wall particle w with fluid neighbours f (W_wf = W(|x_w - x_f|), r_wf = x_w - x_f):
+
+    p_w = [ sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf ] / sum_f W_wf     (Adami eq. 27)
+    u~_w = 2 u_w - sum_f u_f W_wf / sum_f W_wf                  no-slip (Adami eqs. 22-23)
+
+with u_w the prescribed wall velocity, a_w its acceleration (zero: walls are fixed or slide
+steadily) and g the body force per unit mass.  The pressure term sees p_w; the viscous, LES
+and continuity terms see u~_w, so that the velocity interpolated at the wall is u_w.
+"""
+
+from ._jit import physics
+
+
+@physics
+def wall_pressure_i(sum_pW, g_dot_sum_rho_r_W, sum_W):
+    """p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf] / sum_f W_wf   [Adami et al.
+    2012, eq. 27; docs/physics.md §11.1], with a_w = 0.  ``g_dot_sum_rho_r_W`` is
+    g . sum_f rho_f (x_w - x_f) W_wf: positive below a fluid under gravity g = (0, -g), so the
+    wall carries the hydrostatic pressure of its depth.  0 for a wall with no fluid in reach
+    (it is then out of reach of the fluid too).  Units: Pa."""
+    if sum_W > 0.0:
+        return (sum_pW + g_dot_sum_rho_r_W) / sum_W
+    return 0.0
+
+
+@physics
+def wall_noslip_velocity_i(u_w, sum_uW, sum_W):
+    """One component of u~_w = 2 u_w - sum_f u_f W_wf / sum_f W_wf, the no-slip velocity of a
+    wall particle   [Adami et al. 2012, eqs. 22-23; docs/physics.md §11.1]: the fluid velocity
+    mirrored through u_w, so that a linear profile interpolates to u_w at the wall.  u_w for a
+    wall with no fluid in reach.  Units: m/s."""
+    if sum_W > 0.0:
+        return 2.0 * u_w - sum_uW / sum_W
+    return u_w

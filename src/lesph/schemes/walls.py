@@ -1,0 +1,197 @@
+"""Solid walls and body forces in every scheme: a scheme's stage list completed by three passes
+[docs/physics.md §11].
+
+A case with walls has fixed *wall particles* (kind :data:`lesph.particles.WALL`, layers at least
+one kernel radius thick) among its fluid particles.  Every pass of the scheme runs over both and
+sums over both as neighbours, as for a periodic case; :func:`complete` inserts what walls need
+into the scheme's own stage list, so that the schemes, the backends and the MPI halo see
+ordinary passes:
+
+1. ``wall_state`` (after ``eos``, replaces u, rho, p, V): on each wall particle, the pressure and
+   the no-slip velocity extrapolated from its fluid neighbours (Adami, Hu & Adams 2012;
+   :mod:`lesph.physics.walls`) and the density and volume of that pressure; fluid values are
+   copied.  Every later pass (gradients, renormalisation, ||D||, the LES viscosities, density
+   diffusion, pressure and viscous terms) then sees the wall's values at fluid-wall pairs.
+2. ``wall_still`` (after the pass that computes the shifting velocity du, replaces du and
+   dx/dt): zero on walls, which never move (quasi-Lagrangian scheme only).  With a free
+   surface, the passes of :mod:`lesph.schemes.free_surface` come first (the detection of the
+   surface and the boundary correction of du).
+3. ``fluid_rates`` (last): the rates the integrator takes, dx/dt, du/dt + g and drho/dt on fluid
+   particles and zero on walls; with the budget, the power of each term on fluid particles only
+   and of the body force, P_g = sum_f m_f u_f . g (the term ``body_force``).  The scheme's power
+   reduction moves to this pass.
+
+The wall state is recomputed at every right-hand side, so a wall sees the fluid of that
+Runge-Kutta stage.  Moving walls slide in their own plane: their u is the prescribed velocity
+and their positions stay where the case put them (the lid of a cavity).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import lru_cache
+
+from ..gather import POWER, SCALAR, VECTOR, body, inline, inputs, outputs, pair_gather
+from ..kernels import wendland_c2_W
+from ..particles import FLUID, WALL
+from ..physics.energy import term_power_i
+from ..physics.eos import density_linear_i, particle_volume_i
+from ..physics.walls import wall_noslip_velocity_i, wall_pressure_i
+from ..vec import vector_ops
+from . import free_surface as free_surface_passes
+from .stages import Pass
+
+BODY_FORCE = "body_force"      # the budget term of g
+
+WallStateIn = inputs("WallStateIn", "kind u rho p V m g rho0 c0", __name__)
+WallStateOut = outputs("WallStateOut", __name__, u=VECTOR, rho=SCALAR, p=SCALAR, V=SCALAR)
+WallStillIn = inputs("WallStillIn", "kind du dxdt", __name__, geometry=False)
+WallStillOut = outputs("WallStillOut", __name__, du=VECTOR, dxdt=VECTOR)
+FluidRatesIn = inputs("FluidRatesIn", "kind m u acc drho pw g", __name__, geometry=False)
+FluidRatesTransportIn = inputs("FluidRatesTransportIn", "kind m u dxdt acc drho pw g", __name__,
+                               geometry=False)
+FluidRatesOut = outputs("FluidRatesOut", __name__, dxdt_f=VECTOR, acc_f=VECTOR, drho_f=SCALAR,
+                        pw_f=POWER)
+RATES = ("dxdt_f", "acc_f", "drho_f")
+
+
+@lru_cache(maxsize=None)
+def wall_state_body(DIM):
+    """The ``wall_state`` pass: on a wall particle w, the sums over fluid neighbours f of W_wf,
+    p_f W_wf, rho_f (x_w - x_f) W_wf and u_f W_wf, closed by :func:`wall_pressure_i`,
+    :func:`density_linear_i` and :func:`wall_noslip_velocity_i`; fluid particles gather nothing
+    and copy their u, rho, p, V."""
+    v = vector_ops(DIM)
+    load, store, zero, axpy, dot = v.load, v.store, v.zero, v.axpy, v.dot
+
+    @inline
+    def active(i, P):
+        return P.kind[i] == WALL
+
+    @inline
+    def init(i, P):
+        return 0, (0.0, 0.0, zero(), zero())
+
+    @inline
+    def pair(c, acc, j, x_ji, r2, r, F, P):
+        sW, spW, srW, suW = acc
+        if P.kind[j] == FLUID:
+            w = wendland_c2_W(r, P.h, P.kernel_norm)
+            # r_wf = x_w - x_f = -x_ji
+            sW += w
+            spW += P.p[j] * w
+            srW = axpy(-P.rho[j] * w, x_ji, srW)
+            suW = axpy(w, load(P.u, j), suW)
+        return (sW, spW, srW, suW)
+
+    @inline
+    def finish(i, c, acc, P, O):
+        if P.kind[i] == WALL:
+            sW, spW, srW, suW = acc
+            p_w = wall_pressure_i(spW, dot(v.tup(P.g), srW), sW)
+            rho_w = density_linear_i(p_w, P.rho0, P.c0)
+            O.p[i] = p_w
+            O.rho[i] = rho_w
+            O.V[i] = particle_volume_i(P.m[i], rho_w)
+            for a in range(DIM):
+                O.u[a, i] = wall_noslip_velocity_i(P.u[a, i], suW[a], sW)
+        else:
+            O.p[i] = P.p[i]
+            O.rho[i] = P.rho[i]
+            O.V[i] = P.V[i]
+            store(O.u, i, load(P.u, i))
+
+    return pair_gather(v, init, pair, finish, "walls.wall_state", f"DIM={DIM}", active=active)
+
+
+@lru_cache(maxsize=None)
+def wall_still_body(DIM):
+    """du and dx/dt zero on walls, copied on fluid particles."""
+
+    @body(f"DIM={DIM}", stage="walls.wall_still")
+    def still(i, P, O):
+        fluid = P.kind[i] == FLUID
+        for a in range(DIM):
+            O.du[a, i] = P.du[a, i] if fluid else 0.0
+            O.dxdt[a, i] = P.dxdt[a, i] if fluid else 0.0
+
+    return still
+
+
+@lru_cache(maxsize=None)
+def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB):
+    """dx/dt (u, or the scheme's dx/dt with TRANSPORT), du/dt + g and drho/dt on fluid particles,
+    zero on walls; with BUDGET, the NB - 1 term powers on fluid particles and, in the last
+    column, the power of the body force m_i u_i . g   [docs/physics.md §7, §11.2]."""
+    v = vector_ops(DIM)
+    load, store, dot, axpy = v.load, v.store, v.dot, v.axpy
+
+    @body(f"DIM={DIM},transport={TRANSPORT},budget={BUDGET},nb={NB}", stage="walls.fluid_rates")
+    def fluid_rates(i, P, O):
+        fluid = P.kind[i] == FLUID
+        g = v.tup(P.g)
+        if fluid:
+            store(O.dxdt_f, i, load(P.dxdt, i) if TRANSPORT else load(P.u, i))
+            store(O.acc_f, i, axpy(1.0, g, load(P.acc, i)))
+            O.drho_f[i] = P.drho[i]
+        else:
+            store(O.dxdt_f, i, v.zero())
+            store(O.acc_f, i, v.zero())
+            O.drho_f[i] = 0.0
+        if BUDGET:
+            for q in range(NB - 1):
+                O.pw_f[i, q] = P.pw[i, q] if fluid else 0.0
+            O.pw_f[i, NB - 1] = term_power_i(P.m[i], dot(load(P.u, i), g), 0.0, 0.0) \
+                if fluid else 0.0
+
+    return fluid_rates
+
+
+def _wall_state(scheme, terms):
+    return wall_state_body(scheme.dim)
+
+
+def _wall_still(scheme, terms):
+    return wall_still_body(scheme.dim)
+
+
+def _fluid_rates(transport):
+    def make(scheme, terms):
+        return fluid_rates_body(scheme.dim, transport, scheme.budget, len(scheme.budget_terms))
+    return make
+
+
+WALL_STATE = Pass("wall_state", _wall_state, WallStateIn, WallStateOut,
+                  reads=("x", "kind", "u", "rho", "p"), replaces=True,
+                  source="Adami, Hu & Adams 2012, eqs. 22-23, 27; docs/physics.md §11.1")
+WALL_STILL = Pass("wall_still", _wall_still, WallStillIn, WallStillOut, replaces=True,
+                  source="docs/physics.md §11.1")
+
+
+def complete(stages, rates, free_surface: bool = False
+             ) -> tuple[tuple[Pass, ...], tuple[str, str, str]]:
+    """The stage list of a scheme with walls, and the names of its three rates
+    (dx/dt, du/dt, drho/dt).  ``stages`` must start with the EOS pass; ``rates`` are the
+    scheme's RATES, whose last two are its ``acc`` and ``drho`` outputs.  ``free_surface``:
+    the passes of :mod:`lesph.schemes.free_surface` follow the one that computes du."""
+    if stages[0].name != "eos" or tuple(rates[1:]) != ("acc", "drho"):
+        raise ValueError("walls need a stage list that starts with 'eos' and rates "
+                         "(dx/dt, 'acc', 'drho')")
+    transport = rates[0] != "u"
+    out = [stages[0], WALL_STATE]
+    for p in stages[1:]:
+        # a gather that takes the kinds tells fluid from wall neighbours (the rates pass of the
+        # delta-SPH family); kind is static, so the halo has it without a refresh
+        reads = p.reads + ("kind",) if "kind" in p.In._fields and "kind" not in p.reads \
+            else p.reads
+        out.append(replace(p, reads=reads,
+                           reduce=tuple(r for r in p.reduce if r[0] != "power")))
+        if "du" in p.Out._fields:
+            if free_surface:
+                out.extend(free_surface_passes.PASSES)
+            out.append(WALL_STILL)
+    out.append(Pass("fluid_rates", _fluid_rates(transport),
+                    FluidRatesTransportIn if transport else FluidRatesIn, FluidRatesOut,
+                    reduce=(("power", "sum", "pw_f"),),
+                    source="docs/physics.md §7, §11.2"))
+    return tuple(out), RATES

@@ -1,0 +1,43 @@
+"""The Poiseuille case: its series solution, and a short start-up run against it."""
+
+import numpy as np
+import pytest
+
+from lesph.cases import poiseuille
+from lesph.runconfig import resolve
+from lesph.simulation import Simulation
+
+
+def test_series_solves_the_start_up_problem():
+    """u(y, 0) = 0, u(0, t) = u(H, t) = 0, u(H/2, t -> inf) = U, and du/dt = F + nu u''
+    (centred differences in y and t) in the interior, to their truncation errors."""
+    cp = resolve({"case": "poiseuille"})["poiseuille"]
+    H, nu, F = cp["H"], cp["nu"], cp["F"]
+    U = poiseuille.centreline_speed(cp)
+    y = np.linspace(0, H, 41)
+    assert np.abs(poiseuille.exact(cp, y, 0.0)).max() < 1e-6 * U
+    assert np.abs(poiseuille.exact(cp, np.array([0.0, H]), 0.05)).max() < 1e-12 * U
+    assert poiseuille.exact(cp, np.array([H / 2]), 10 * H * H / nu)[0] == pytest.approx(U, 1e-12)
+    t, dt, dy = 0.05 * H * H / nu, 1e-6 * H * H / nu, 1e-3 * H
+    yi = np.linspace(0.1, 0.9, 9) * H
+    dudt = (poiseuille.exact(cp, yi, t + dt) - poiseuille.exact(cp, yi, t - dt)) / (2 * dt)
+    d2u = (poiseuille.exact(cp, yi + dy, t) - 2 * poiseuille.exact(cp, yi, t)
+           + poiseuille.exact(cp, yi - dy, t)) / dy ** 2
+    np.testing.assert_allclose(dudt, F + nu * d2u, atol=1e-5 * F)
+
+
+@pytest.mark.parametrize("scheme", ["delta_sph", "ql_delta_les"])
+def test_start_up_follows_the_series(scheme):
+    """H/dx = 20 to t = 0.1 H^2/nu (80 steps): max_f |u_f - u(y_f, t)| / U below 1 % (measured
+    0.4-0.6 %; validation/poiseuille has every scheme and resolution)."""
+    params = resolve({"case": "poiseuille", "scheme": scheme, "poiseuille": {"H_dx": 20},
+                      "time": {"t_end": 0.1}, "output": {"snapshot_every": 0.0}})
+    sim = Simulation(params)
+    sim.initialise()
+    while sim.t < 0.1 * (1 - 1e-12):
+        sim.step()
+    st, cp = sim.state, params["poiseuille"]
+    fl = st.kind == 0
+    err = np.abs(st.u[0, fl] - poiseuille.exact(cp, st.x[1, fl], sim.t))
+    assert err.max() < 0.01 * poiseuille.centreline_speed(cp)
+    assert np.abs(st.u[1, fl]).max() < 1e-3 * poiseuille.centreline_speed(cp)
