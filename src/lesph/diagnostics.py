@@ -19,11 +19,14 @@ import numpy as np
 from .gather import body, inline, inputs
 from .operators import geometry, gradient_pass, sph_operators
 from .particles import FLUID
+from .physics.energy import potential_energy_i
 from .physics.eos import compressible_energy_i, particle_volume_i
 from .vec import vector_ops
 
 SumsIn = namedtuple("SumsIn", "u rho m kind rho0 c0", module=__name__)
 SumsOut = namedtuple("SumsOut", "ek ec mom mu_abs u_norm")
+PotentialIn = namedtuple("PotentialIn", "x m kind g", module=__name__)
+PotentialOut = namedtuple("PotentialOut", "ep")
 HealthIn = namedtuple("HealthIn", "x u rho rho0 band lo length per", module=__name__)
 HealthOut = namedtuple("HealthOut", "flag dev")
 VolumeIn = namedtuple("VolumeIn", "m rho", module=__name__)
@@ -55,6 +58,20 @@ def sums_body(DIM):
         O.mu_abs[i] = m_i * u_norm
 
     return sums
+
+
+@lru_cache(maxsize=None)
+def potential_body(DIM):
+    """Per-particle E_P of the fluid particles (:func:`potential_energy_i`; 0 on walls)."""
+
+    @body(f"DIM={DIM}", stage="diagnostics.potential")
+    def potential(i, P, O):
+        g_x = 0.0
+        for a in range(DIM):
+            g_x += P.g[a] * P.x[a, i]
+        O.ep[i] = potential_energy_i(P.m[i], g_x) if P.kind[i] == FLUID else 0.0
+
+    return potential
 
 
 @lru_cache(maxsize=None)
@@ -145,7 +162,8 @@ class Diagnostics:
                  "health": lambda: HealthOut(be.empty(n, dtype=np.int8), be.empty(n)),
                  "vorticity": lambda: VorticityOut(be.empty(n) if d == 2 else be.empty(vec),
                                                    be.empty(n)),
-                 "volume": lambda: VolumeOut(be.empty(n))}[kind]()
+                 "volume": lambda: VolumeOut(be.empty(n)),
+                 "potential": lambda: PotentialOut(be.empty(n))}[kind]()
             self._arrays[kind] = a
         return a
 
@@ -164,6 +182,17 @@ class Diagnostics:
         out.update({"sum_m_abs_u": float(halo.sum(o.mu_abs)), "u_max": halo.max(o.u_norm),
                     "rho_min": halo.min(rho), "rho_max": halo.max(rho)})
         return out
+
+    def potential_energy(self, x, m, g, kind=None) -> float:
+        """E_P = -sum_f m_f g . x_f of the fluid particles in the body force g (a tuple per unit
+        mass; J, J/m per unit depth in 2D)   [docs/physics.md §11.2]."""
+        be, halo = self.backend, self.halo
+        n = x.shape[1]
+        o = self._work("potential", n)
+        be.launch(potential_body(self.dim), halo.owned(n),
+                  PotentialIn(x, m, self._kinds(kind, n),
+                              be.constant(np.array(g, dtype=np.float64))), o)
+        return float(halo.sum(o.ep))
 
     def first_bad_particle(self, x, u, rho, pid, rho0, band, box):
         """The worst unhealthy particle, of every process's, as (id, position, reason): the

@@ -287,10 +287,13 @@ class RunDir:
         csv = self.path / "timeseries.csv"
         try:
             if csv.exists():
-                _, rows = io.read_csv(csv)
+                have, rows = io.read_csv(csv)
                 cols = sim.series_columns()
-                sim.series = [[int(v) if c in SERIES_INT else v for c, v in zip(cols, r)]
-                              for r in rows[:n_series]]
+                # by name: a series of an earlier lesph lacks the newer columns (E_P, Q_g),
+                # which are NaN in its rows
+                where = [have.index(c) if c in have else -1 for c in cols]
+                sim.series = [[(int(r[k]) if c in SERIES_INT else r[k]) if k >= 0 else np.nan
+                               for c, k in zip(cols, where)] for r in rows[:n_series]]
             self.pvd = self._index()
 
             def truncate():

@@ -35,7 +35,7 @@ class BlowUp(RuntimeError):
     """The run became unphysical (NaN/Inf, density out of band, particle lost)."""
 
 
-SERIES_BASE = ["t", "step", "dt", "dt_limit", "E_K", "E_C"]
+SERIES_BASE = ["t", "step", "dt", "dt_limit", "E_K", "E_C", "E_P"]
 
 # a time step below this fraction of t_end means the run has stalled
 DT_COLLAPSE = 1e-12
@@ -297,7 +297,11 @@ class Simulation:
             self.E0 = s["E_K"] + s["E_C"]
         Z = self.diagnostics.enstrophy(st.x, st.u, st.rho, st.m, self.nlist, self.setup.h,
                                        st.kind)
-        row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"], Z]
+        # E_P: the potential energy of the fluid in the case's body force (0 without one)
+        E_P = self.diagnostics.potential_energy(st.x, st.m, self.setup.body_force, st.kind) \
+            if self.setup.g is not None else 0.0
+        row = [self.t, self.step_count, self.dt, self.dt_limit or "-", s["E_K"], s["E_C"], E_P,
+               Z]
         row += [s[f"P_{c}"] for c in "xyz"[: self.setup.dim]]
         row += [s["sum_m_abs_u"], s["u_max"], s["rho_min"], s["rho_max"]]
         if self.scheme.budget:

@@ -109,6 +109,9 @@ def test_budget_with_gravity_closes(tanks, scheme):
     m, g = st.m[order][fl], np.array(sim.setup.body_force)
     dE_P = -(m * (g @ st.x[:, order][:, fl])).sum() + (m * (g @ x0[:, fl])).sum()
     assert Q["Q_g"] == pytest.approx(dE_P, abs=0.01 * exchanged)
+    # the series' E_P column is the same potential energy
+    first = dict(zip(cols, sim.series[0]))
+    assert row["E_P"] - first["E_P"] == pytest.approx(dE_P, rel=1e-9, abs=1e-12)
 
 
 @pytest.mark.parametrize("scheme", ["delta_sph", "delta_les", "sps"])
@@ -158,11 +161,19 @@ def test_free_surface_flags_the_top_row_and_only_it():
     assert np.all(f["du"][:, ~fl] == 0.0)
 
 
-@pytest.mark.parametrize("scheme", ALL)
-def test_wall_passes_declare_what_they_read_at_neighbours(scheme):
+@pytest.mark.parametrize("case,scheme", [(c, s) for c in ("hydrostatic_tank", "lid_driven_cavity")
+                                         for s in ALL if (c, s) != ("lid_driven_cavity", "sps")])
+def test_wall_passes_declare_what_they_read_at_neighbours(case, scheme):
     """As tests/schemes/test_stages.py does for the periodic passes: a float input NaN at every
-    other particle leaves i's outputs finite iff the pass does not declare it in ``reads``."""
-    sim = tank(scheme, H_dx=10)
+    other particle leaves i's outputs finite iff the pass does not declare it in ``reads``
+    (the cavity, which refuses sps: a moving wall, so the walls' prescribed velocities
+    matter)."""
+    sim = Simulation(resolve({"case": case, "scheme": scheme,
+                              case: {"H_dx" if case == "hydrostatic_tank" else "L_dx": 10}}))
+    sim.initialise()
+    if case == "lid_driven_cavity":         # a state in motion (every velocity read matters)
+        for _ in range(3):
+            sim.step()
     sch, st = sim.scheme, sim.state
     sch.budget = True
     sch.rhs(st.x, st.u, st.rho, st.m, sim.nlist, kind=st.kind)

@@ -88,7 +88,7 @@ def setup(params: dict) -> Setup:
     box = Box((lo[0] - t, lo[1] - t), (hi[0] + t, hi[1] + t), (False, False))
     return Setup(dim=2, box=box, dx=dx, h=smoothing_length(dx), rho0=params["rho0"],
                  c0=U / params["Ma"], nu=U * H / params["Re"], U=U, walls=True,
-                 g=(0.0, -params["g"]), free_surface=True)
+                 g=(0.0, -params["g"]), free_surface=True, interior=g["inner"])
 
 
 def hydrostatic(params: dict, setup: Setup, y):

@@ -82,7 +82,7 @@ def setup(params: dict) -> Setup:
     box = Box((0.0, -t), (Lx, H + t), (True, False))
     return Setup(dim=2, box=box, dx=dx, h=smoothing_length(dx), rho0=params["rho0"],
                  c0=sound_speed(params), nu=params["nu"], U=centreline_speed(params),
-                 walls=True, g=(params["F"], 0.0))
+                 walls=True, g=(params["F"], 0.0), interior=((-math.inf, 0.0), (math.inf, H)))
 
 
 def exact(params: dict, y, t: float) -> np.ndarray:

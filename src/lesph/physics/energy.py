@@ -16,3 +16,12 @@ def term_power_i(m_i, u_dot_a_i, Vp_over_rho_i, drho_i):
     density diffusion); the pressure term and the u-part of continuity cancel pairwise.
     """
     return m_i * u_dot_a_i + Vp_over_rho_i * drho_i
+
+
+@physics
+def potential_energy_i(m_i, g_dot_x_i):
+    """E_P,i = -m_i g . x_i, the potential energy of particle i in the body force g (per unit
+    mass), measured from the origin of the coordinates   [docs/physics.md §11.2].  Since
+    dE_P/dt = -sum_i m_i g . dx_i/dt, it changes by -Q_g's power when dx/dt = u.  Units: J (J/m
+    per unit depth in 2D)."""
+    return -m_i * g_dot_x_i

@@ -35,3 +35,14 @@ def wall_noslip_velocity_i(u_w, sum_uW, sum_W):
     if sum_W > 0.0:
         return 2.0 * u_w - sum_uW / sum_W
     return u_w
+
+
+@physics
+def wall_divergence_velocity_i(u_w, u_noslip, beyond):
+    """One component of the velocity a wall particle has in the continuity term
+    [docs/physics.md §11.1]: the no-slip mirror u~_w along an axis on which the particle lies
+    beyond a wall face (``beyond``: the normal components, so a fluid particle that approaches
+    the wall sees the mirrored approach and is pushed back), the prescribed u_w along the
+    others (the tangential ones: the mirror 2U - u_f of a sliding lid would jump at its corners
+    and empty them).  Units: m/s."""
+    return u_noslip if beyond else u_w

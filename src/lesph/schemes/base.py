@@ -32,6 +32,9 @@ class Setup:
     walls: bool = False                 # the case has wall particles (lesph.schemes.walls)
     g: tuple[float, ...] | None = None  # body force per unit mass (m/s^2); walls only
     free_surface: bool = False          # the fluid has a free surface (lesph.schemes.free_surface)
+    # the container's interior (lo, hi) per axis: wall particles lie beyond its faces (walls only;
+    # +-inf along an axis without walls)
+    interior: tuple[tuple[float, ...], tuple[float, ...]] | None = None
 
     @property
     def body_force(self) -> tuple[float, ...]:
@@ -120,8 +123,13 @@ class Scheme:
         """Scalar inputs of the bodies, by name."""
         s = self.setup
         # g: zeros without walls (a periodic case has no body force; its bodies never read it)
+        lo, hi = s.interior if s.interior is not None else ((-np.inf,) * s.dim,
+                                                             (np.inf,) * s.dim)
+        be = self.backend
         return {"rho0": s.rho0, "c0": s.c0, "nu": s.nu,
-                "g": self.backend.constant(np.array(s.body_force, dtype=np.float64))}
+                "g": be.constant(np.array(s.body_force, dtype=np.float64)),
+                "interior_lo": be.constant(np.array(lo, dtype=np.float64)),
+                "interior_hi": be.constant(np.array(hi, dtype=np.float64))}
 
     def filters_now(self, step: int) -> bool:
         """Whether after_step will change the state at this step (outside the budget)."""
@@ -175,7 +183,7 @@ class Scheme:
                 allocate(self.backend, p.Out, n, self.dim, len(self.budget_terms), self.budget)
                 for p in stages]}
         return run_stages(stages, self._bodies[bkey], self._outs[okey], self.backend, self.halo,
-                          {"x": x, "u": u, "rho": rho, "m": m, "kind": kind},
+                          {"x": x, "u": u, "rho": rho, "m": m, "kind": kind, "u_div": u},
                           geometry(x, nlist, self.setup.h), self.consts, self.scalars)
 
     def _all_fluid(self, n: int):

@@ -67,7 +67,10 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
     difference of the body force g (a case with walls).  WALLS: at a fluid-wall pair the
     corrected psi takes the fluid particle's <grad rho>^L_i for both ends (docs/physics.md
     §11.3): a wall particle's own gradient reaches wall particles out of the fluid's reach, whose
-    extrapolated state is undefined.
+    extrapolated state is undefined; and the continuity term takes a wall neighbour's
+    ``u_div`` (its normal velocity mirrored, its tangential one prescribed: the mirror
+    u~_w = 2 U - u_f of a sliding lid jumps at its corners, and in the divergence that jump
+    empties them; docs/physics.md §11.1).
 
     Inputs: geometry, u, rho, p, V, rho0, nu, K, the weights; du (TRANSPORT); gL
     (PSI_CORRECTED); D_norm, C_S, C_delta, ell (LES terms); delta_ij (CONSTANT_DELTA: its
@@ -109,6 +112,8 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
         V_j = P.V[j]
         u_j = load(P.u, j)
         u_ji = axpy(-1.0, u_i, u_j)
+        # the velocity difference the divergence sees: a wall's u_div (WALLS)
+        uc_ji = axpy(-1.0, u_i, load(P.u_div, j)) if WALLS and P.kind[j] == WALL else u_ji
         du_j = load(P.du, j) if TRANSPORT else zero()
         ug = dot(u_i, gradW)
         if LES_D:
@@ -118,10 +123,10 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
             D_ij = harmonic_mean_ij(D_i, P.D_norm[j])
         if CONTINUITY:
             # transport velocity u + du   [Headway eq. 18, 1st term]
-            v_ji = axpy(1.0, axpy(-1.0, du_i, du_j), u_ji) if TRANSPORT else u_ji
+            v_ji = axpy(1.0, axpy(-1.0, du_i, du_j), uc_ji) if TRANSPORT else uc_ji
             d = w_cont * velocity_divergence_ij(rho_i, dot(v_ji, gradW), V_j)
             drho += d
-            d_u = w_cont * velocity_divergence_ij(rho_i, dot(u_ji, gradW), V_j) if TRANSPORT \
+            d_u = w_cont * velocity_divergence_ij(rho_i, dot(uc_ji, gradW), V_j) if TRANSPORT \
                 else d
             e_cont += d_u
             e_cshift += d - d_u          # the du part (the term is linear in v_ji)
@@ -222,4 +227,4 @@ def for_scheme(scheme, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA):
 def rates_inputs(name: str, fields: str, module: str):
     """The input type of a rates pass: the geometry, ``fields``, the body force g, c0 and the
     term weights; ``kind`` (walls)."""
-    return weighted_inputs(name, fields + " kind g c0", module, TERMS)
+    return weighted_inputs(name, fields + " kind u_div g c0", module, TERMS)

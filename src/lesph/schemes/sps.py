@@ -29,6 +29,7 @@ from ..config import ConfigError, Param
 from ..gather import MATRIX, POWER, SCALAR, VECTOR, inline, inputs, outputs, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import gradient_pass, kernel_sum_pass, sph_operators
+from ..particles import WALL
 from ..physics.energy import term_power_i
 from ..physics.momentum import pressure_acceleration_ij
 from ..physics.sps import (laminar_viscosity_lo_shao_ij, mass_flux_continuity_ij,
@@ -42,7 +43,7 @@ TERMS = ("continuity", "pressure", "viscous", "sps")
 
 StressIn = inputs("StressIn", "u rho V C_s C_I Delta", __name__)
 StressOut = outputs("StressOut", __name__, A=MATRIX, nu_t=SCALAR, S_norm=SCALAR)
-RatesIn = weighted_inputs("RatesIn", "u rho p V m A nu eta2", __name__, TERMS)
+RatesIn = weighted_inputs("RatesIn", "u rho p V m A nu eta2 kind u_div", __name__, TERMS)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 ShepardIn = inputs("ShepardIn", "V m", __name__)
 ShepardOut = outputs("ShepardOut", __name__, rho_shepard=SCALAR)
@@ -75,9 +76,10 @@ def stress_body(DIM):
 
 
 @lru_cache(maxsize=None)
-def rates_body(DIM, terms, BUDGET=False, SELECT=False):
+def rates_body(DIM, terms, BUDGET=False, SELECT=False, WALLS=False):
     """Rates of the SPS scheme; BUDGET: also pw[i, q], the power of TERMS[q] on particle i;
-    SELECT: run-time term weights w_<term>, as in :func:`lesph.schemes.rates.rates_body`."""
+    SELECT: run-time term weights w_<term>, as in :func:`lesph.schemes.rates.rates_body`;
+    WALLS: the continuity term takes a wall neighbour's ``u_div``, as the delta-SPH family does (:func:`lesph.schemes.rates.rates_body`)."""
     CONTINUITY, PRESSURE, VISCOUS, SPS = (t in terms for t in TERMS)
     Q_CONT, Q_PRES, Q_VISC, Q_SPS = range(len(TERMS))
     v = vector_ops(DIM)
@@ -103,7 +105,8 @@ def rates_body(DIM, terms, BUDGET=False, SELECT=False):
         gradW = op.grad_W(F, x_ji)
         u_ij = axpy(-1.0, load(P.u, j), u_i)
         if CONTINUITY:
-            d = w_cont * mass_flux_continuity_ij(P.m[j], dot(u_ij, gradW))
+            uc_ij = axpy(-1.0, load(P.u_div, j), u_i) if WALLS and P.kind[j] == WALL else u_ij
+            d = w_cont * mass_flux_continuity_ij(P.m[j], dot(uc_ij, gradW))
             drho += d
             e_cont += d
         if PRESSURE:
@@ -138,13 +141,14 @@ def rates_body(DIM, terms, BUDGET=False, SELECT=False):
             O.pw[i, Q_SPS] = term_power_i(m_i, k_sps, w_i, 0.0)
 
     return pair_gather(v, init, pair, finish, "sps.rates",
-                       f"DIM={DIM},terms={tuple(sorted(terms))},budget={BUDGET},select={SELECT}",
+                       f"DIM={DIM},terms={tuple(sorted(terms))},budget={BUDGET},select={SELECT},"
+                       f"walls={WALLS}",
                        coincident=False)
 
 
 def _rates_for(scheme, terms):
     compiled, select = scheme.compiled(terms)
-    return rates_body(scheme.dim, compiled, scheme.budget, select)
+    return rates_body(scheme.dim, compiled, scheme.budget, select, scheme.setup.walls)
 
 
 @lru_cache(maxsize=None)

@@ -21,7 +21,9 @@ from dataclasses import dataclass
 
 from ..gather import GEOMETRY_FIELDS, MATRIX, POWER, SCALAR, VECTOR, inputs
 
-STATE_FIELDS = ("x", "u", "rho", "m", "kind")
+# u_div: the velocity the continuity term sees at a neighbour: the integrated velocity, which
+# on wall particles the wall pass replaces by their impermeability velocity (lesph.schemes.walls)
+STATE_FIELDS = ("x", "u", "rho", "m", "kind", "u_div")
 REDUCTIONS = ("max", "sum")
 
 
@@ -108,7 +110,8 @@ def allocate(backend, Out: type, n: int, dim: int, n_budget: int, budget: bool):
 
 def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple,
                constants: dict, scalars: dict) -> dict:
-    """Run the passes in order on ``state`` (x, u, rho, m, kind); returns every field by name.
+    """Run the passes in order on ``state`` (x, u, rho, m, kind, u_div); returns every field
+    by name.
 
     bodies, outs: per pass, the specialised body and its output arrays.  Before a gather the
     halo refreshes the fields it reads at neighbours; after each pass its reductions are

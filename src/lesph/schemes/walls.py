@@ -7,10 +7,11 @@ sums over both as neighbours, as for a periodic case; :func:`complete` inserts w
 into the scheme's own stage list, so that the schemes, the backends and the MPI halo see
 ordinary passes:
 
-1. ``wall_state`` (after ``eos``, replaces u, rho, p, V): on each wall particle, the pressure and
-   the no-slip velocity extrapolated from its fluid neighbours (Adami, Hu & Adams 2012;
-   :mod:`lesph.physics.walls`) and the density and volume of that pressure; fluid values are
-   copied.  Every later pass (gradients, renormalisation, ||D||, the LES viscosities, density
+1. ``wall_state`` (after ``eos``, replaces u, rho, p, V, u_div): on each wall particle, the
+   pressure and the no-slip velocity extrapolated from its fluid neighbours (Adami, Hu & Adams
+   2012; :mod:`lesph.physics.walls`), the density and volume of that pressure, and the
+   velocity the continuity term sees (mirrored normal, prescribed tangential components); fluid
+   values are copied.  Every later pass (gradients, renormalisation, ||D||, the LES viscosities, density
    diffusion, pressure and viscous terms) then sees the wall's values at fluid-wall pairs.
 2. ``wall_still`` (after the pass that computes the shifting velocity du, replaces du and
    dx/dt): zero on walls, which never move (quasi-Lagrangian scheme only).  With a free
@@ -36,15 +37,18 @@ from ..kernels import wendland_c2_W
 from ..particles import FLUID, WALL
 from ..physics.energy import term_power_i
 from ..physics.eos import density_linear_i, particle_volume_i
-from ..physics.walls import wall_noslip_velocity_i, wall_pressure_i
+from ..physics.walls import (wall_divergence_velocity_i, wall_noslip_velocity_i,
+                             wall_pressure_i)
 from ..vec import vector_ops
 from . import free_surface as free_surface_passes
 from .stages import Pass
 
 BODY_FORCE = "body_force"      # the budget term of g
 
-WallStateIn = inputs("WallStateIn", "kind u rho p V m g rho0 c0", __name__)
-WallStateOut = outputs("WallStateOut", __name__, u=VECTOR, rho=SCALAR, p=SCALAR, V=SCALAR)
+WallStateIn = inputs("WallStateIn", "kind u rho p V m g rho0 c0 interior_lo interior_hi",
+                     __name__)
+WallStateOut = outputs("WallStateOut", __name__, u=VECTOR, rho=SCALAR, p=SCALAR, V=SCALAR,
+                       u_div=VECTOR)
 WallStillIn = inputs("WallStillIn", "kind du dxdt", __name__, geometry=False)
 WallStillOut = outputs("WallStillOut", __name__, du=VECTOR, dxdt=VECTOR)
 FluidRatesIn = inputs("FluidRatesIn", "kind m u acc drho pw g", __name__, geometry=False)
@@ -59,8 +63,10 @@ RATES = ("dxdt_f", "acc_f", "drho_f")
 def wall_state_body(DIM):
     """The ``wall_state`` pass: on a wall particle w, the sums over fluid neighbours f of W_wf,
     p_f W_wf, rho_f (x_w - x_f) W_wf and u_f W_wf, closed by :func:`wall_pressure_i`,
-    :func:`density_linear_i` and :func:`wall_noslip_velocity_i`; fluid particles gather nothing
-    and copy their u, rho, p, V."""
+    :func:`density_linear_i`, :func:`wall_noslip_velocity_i` and, for the continuity term,
+    :func:`wall_divergence_velocity_i` (the container's interior is [interior_lo,
+    interior_hi]); fluid particles gather nothing and copy their u, rho, p, V (and u as
+    u_div)."""
     v = vector_ops(DIM)
     load, store, zero, axpy, dot = v.load, v.store, v.zero, v.axpy, v.dot
 
@@ -94,12 +100,16 @@ def wall_state_body(DIM):
             O.rho[i] = rho_w
             O.V[i] = particle_volume_i(P.m[i], rho_w)
             for a in range(DIM):
-                O.u[a, i] = wall_noslip_velocity_i(P.u[a, i], suW[a], sW)
+                u_ns = wall_noslip_velocity_i(P.u[a, i], suW[a], sW)
+                O.u[a, i] = u_ns
+                beyond = P.x[a, i] < P.interior_lo[a] or P.x[a, i] > P.interior_hi[a]
+                O.u_div[a, i] = wall_divergence_velocity_i(P.u[a, i], u_ns, beyond)
         else:
             O.p[i] = P.p[i]
             O.rho[i] = P.rho[i]
             O.V[i] = P.V[i]
             store(O.u, i, load(P.u, i))
+            store(O.u_div, i, load(P.u, i))
 
     return pair_gather(v, init, pair, finish, "walls.wall_state", f"DIM={DIM}", active=active)
 
@@ -180,10 +190,11 @@ def complete(stages, rates, free_surface: bool = False
     transport = rates[0] != "u"
     out = [stages[0], WALL_STATE]
     for p in stages[1:]:
-        # a gather that takes the kinds tells fluid from wall neighbours (the rates pass of the
-        # delta-SPH family); kind is static, so the halo has it without a refresh
-        reads = p.reads + ("kind",) if "kind" in p.In._fields and "kind" not in p.reads \
-            else p.reads
+        # a gather that takes the kinds tells fluid from wall neighbours, and takes their
+        # prescribed velocity u_div in the continuity term (the rates passes); kind is
+        # static, so the halo has it without a refresh
+        reads = p.reads + tuple(f for f in ("kind", "u_div")
+                                if f in p.In._fields and f not in p.reads)
         out.append(replace(p, reads=reads,
                            reduce=tuple(r for r in p.reduce if r[0] != "power")))
         if "du" in p.Out._fields:

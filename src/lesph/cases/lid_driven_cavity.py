@@ -1,0 +1,136 @@
+"""Lid-driven cavity: a square of side L closed by no-slip walls, whose lid (the top wall)
+slides along x at speed U   [docs/physics.md §11.5].
+
+The fluid starts at rest on the lattice, p = 0; the lid's wall particles keep u = (U, 0) and
+their positions (the lid slides in its own plane); the corners of the lid layers belong to the
+side walls (at rest).  The continuity term sees the walls' normal velocities mirrored and
+their tangential ones prescribed (docs/physics.md §11.1).  The lid's corners are singular: the
+Lagrangian schemes, whose particles are not kept ordered by shifting, lose particles into the
+walls there (measured at L/dx = 40, Re = 100: delta_sph blows up at tU/L = 1.1, delta_les has 4
+particles in the walls at tU/L = 1.5, sps blows up within 10 steps and is refused);
+ql_delta_les runs.  Re = U L / nu, c0 = U / Ma.  The steady flow is measured on the two
+centrelines against Ghia, Ghia & Shin 1982 (J. Comput. Phys. 48, Tables I and II): u(y) on
+x = L/2 and v(x) on y = L/2, interpolated from the fluid particles (Shepard interpolation with
+the SPH kernel, :func:`centreline`), at Ghia's 15 interior points (their end points are the
+wall values).  The time step of ql_delta_les is set by its nu^delta limit at the lid's
+corners, about 1 700 steps per L/U at L/dx = 100.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..config import ConfigError, Param
+from ..domain import Box
+from ..kernels import kernel_norm, kernel_radius, smoothing_length, wendland_c2_W
+from ..particles import Particles
+from ..schemes.base import Setup
+from . import container
+from .hydrostatic_tank import check_mach
+
+NAME = "lid_driven_cavity"
+DOC = "square cavity under a sliding lid, against Ghia, Ghia & Shin 1982"
+
+PARAMS = {
+    "Re": Param(float, 100.0, "Reynolds number U L / nu", lo=0.0, lo_open=True),
+    "L_dx": Param(int, 100, "resolution L / dx", lo=8, hi=20000),
+    "L": Param(float, 1.0, "cavity side L (m)", lo=1e-6, hi=1e6),
+    "U": Param(float, 1.0, "lid speed U (m/s)", lo=1e-6, hi=1e6),
+    "rho0": Param(float, 1.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
+    "Ma": Param(float, 0.1, "Mach number of the lid U / c0", lo=0.0, lo_open=True),
+    "allow_high_mach": Param(bool, False, "allow Ma > 0.1 (density variations > ~1 %)"),
+    "wall_layers": Param(int, 4, "wall thickness in particles (>= the kernel radius R / dx)",
+                         lo=1, hi=16),
+}
+
+DEFAULTS = {
+    "time": {"t_end": 20.0},
+    "output": {"snapshot_every": 1.0, "checkpoint_every": 5.0},
+}
+
+# Ghia, Ghia & Shin 1982, Table I: u on the vertical centreline x = L/2, at y/L (ascending)
+GHIA_Y = np.array([0.0, 0.0547, 0.0625, 0.0703, 0.1016, 0.1719, 0.2813, 0.4531, 0.5, 0.6172,
+                   0.7344, 0.8516, 0.9531, 0.9609, 0.9688, 0.9766, 1.0])
+GHIA_U = {
+    100: np.array([0.0, -0.03717, -0.04192, -0.04775, -0.06434, -0.10150, -0.15662, -0.21090,
+                   -0.20581, -0.13641, 0.00332, 0.23151, 0.68717, 0.73722, 0.78871, 0.84123,
+                   1.0]),
+    1000: np.array([0.0, -0.18109, -0.20196, -0.22220, -0.29730, -0.38289, -0.27805, -0.10648,
+                    -0.06080, 0.05702, 0.18719, 0.33304, 0.46604, 0.51117, 0.57492, 0.65928,
+                    1.0]),
+}
+# Table II: v on the horizontal centreline y = L/2, at x/L (ascending)
+GHIA_X = np.array([0.0, 0.0625, 0.0703, 0.0781, 0.0938, 0.1563, 0.2266, 0.2344, 0.5, 0.8047,
+                   0.8594, 0.9063, 0.9453, 0.9531, 0.9609, 0.9688, 1.0])
+GHIA_V = {
+    100: np.array([0.0, 0.09233, 0.10091, 0.10890, 0.12317, 0.16077, 0.17507, 0.17527, 0.05454,
+                   -0.24533, -0.22445, -0.16914, -0.10313, -0.08864, -0.07391, -0.05906, 0.0]),
+    1000: np.array([0.0, 0.27485, 0.29012, 0.30353, 0.32627, 0.37095, 0.33075, 0.32235,
+                    0.02526, -0.31966, -0.42665, -0.51550, -0.39188, -0.33714, -0.27669,
+                    -0.21388, 0.0]),
+}
+
+
+def check(params: dict, run: dict, name: str = NAME) -> None:
+    check_mach(name, params)
+    container.check_layers(name, params["wall_layers"])
+    if run["scheme"] == "sps":
+        raise ConfigError(f"{name}: the sps scheme, which has no density diffusion, loses the "
+                          f"fluid at the lid's corners into the walls; use delta_sph, delta_les "
+                          f"or ql_delta_les")
+
+
+def setup(params: dict) -> Setup:
+    L, U = params["L"], params["U"]
+    dx = L / params["L_dx"]
+    t = params["wall_layers"] * dx
+    return Setup(dim=2, box=Box((-t, -t), (L + t, L + t), (False, False)), dx=dx,
+                 h=smoothing_length(dx), rho0=params["rho0"], c0=U / params["Ma"],
+                 nu=U * L / params["Re"], U=U, walls=True, g=(0.0, 0.0),
+                 interior=((0.0, 0.0), (L, L)))
+
+
+def particles(params: dict, setup: Setup) -> Particles:
+    L, dx = params["L"], setup.dx
+    inner = ((0.0, 0.0), (L, L))
+    xf = container.lattice_block(*inner, dx, inner[0])
+    xw = container.wall_layers(*inner, dx, params["wall_layers"], ((True, True), (True, True)))
+    uw = np.zeros_like(xw)
+    lid = (xw[1] > L) & (xw[0] > 0.0) & (xw[0] < L)
+    uw[0, lid] = params["U"]
+    return container.assemble(xf, np.zeros_like(xf), np.full(xf.shape[1], setup.rho0), xw, uw,
+                              setup.rho0, dx)
+
+
+def centreline(x, u, V, points, h: float) -> np.ndarray:
+    """Shepard interpolation sum_j u_j W(|p - x_j|) V_j / sum_j W V_j of the fluid values u
+    (DIM, n) at ``points`` (DIM, k); x, V of the fluid particles."""
+    norm = kernel_norm(x.shape[0], h)
+    R = kernel_radius(h)
+    out = np.zeros((u.shape[0], points.shape[1]))
+    w_of = np.vectorize(lambda r: wendland_c2_W(r, h, norm))
+    for k in range(points.shape[1]):
+        r = np.linalg.norm(x - points[:, [k]], axis=0)
+        near = r < R
+        w = w_of(r[near]) * V[near]
+        out[:, k] = (u[:, near] * w).sum(axis=1) / w.sum()
+    return out
+
+
+def ghia_errors(params: dict, x, u, V, h: float) -> dict:
+    """u and v on the centrelines at Ghia's interior points, and their deviation from Ghia's
+    table (in units of U): RMS and maximum over the 15 points of each line.  Re must be one of
+    Ghia's tabulated 100 or 1000."""
+    Re = int(round(params["Re"]))
+    if Re not in GHIA_U:
+        raise ValueError(f"Ghia's tables used here are for Re = 100 and 1000, not {params['Re']}")
+    L, U = params["L"], params["U"]
+    k = slice(1, -1)
+    pu = np.vstack([np.full(15, 0.5 * L), GHIA_Y[k] * L])
+    pv = np.vstack([GHIA_X[k] * L, np.full(15, 0.5 * L)])
+    u_line = centreline(x, u, V, pu, h)[0] / U
+    v_line = centreline(x, u, V, pv, h)[1] / U
+    du, dv = u_line - GHIA_U[Re][k], v_line - GHIA_V[Re][k]
+    return {"u": u_line, "v": v_line, "rms_u": float(np.sqrt((du ** 2).mean())),
+            "max_u": float(np.abs(du).max()), "rms_v": float(np.sqrt((dv ** 2).mean())),
+            "max_v": float(np.abs(dv).max())}

@@ -1,0 +1,64 @@
+"""The lid-driven cavity: Ghia's tables as stored, the centreline interpolation, and a short
+start of the lid."""
+
+import numpy as np
+import pytest
+
+from lesph.cases import lid_driven_cavity as cav
+from lesph.config import ConfigError
+from lesph.particles import FLUID, WALL
+from lesph.runconfig import resolve
+from lesph.simulation import Simulation
+
+
+def test_ghia_tables_hold_the_wall_values_at_their_ends():
+    for Re in (100, 1000):
+        assert len(cav.GHIA_U[Re]) == len(cav.GHIA_Y) == 17
+        assert len(cav.GHIA_V[Re]) == len(cav.GHIA_X) == 17
+        assert (cav.GHIA_U[Re][0], cav.GHIA_U[Re][-1]) == (0.0, 1.0)
+        assert cav.GHIA_V[Re][0] == cav.GHIA_V[Re][-1] == 0.0
+    assert np.all(np.diff(cav.GHIA_Y) > 0) and np.all(np.diff(cav.GHIA_X) > 0)
+
+
+def test_centreline_interpolation_is_exact_for_linear_fields_inside_a_lattice():
+    """Shepard interpolation with the symmetric kernel reproduces a linear field at a point
+    whose support is a full, symmetric piece of the lattice (the cavity's centre)."""
+    dx = 0.02
+    g = (np.arange(50) + 0.5) * dx
+    x = np.vstack([a.ravel() for a in np.meshgrid(g, g, indexing="ij")])
+    u = np.vstack([1.0 + 2.0 * x[0] - 3.0 * x[1], 0.5 * x[0] + x[1]])
+    p = np.array([[0.5, 0.5], [0.5, 0.3]])
+    got = cav.centreline(x, u, np.full(x.shape[1], dx * dx), p, 2 * dx)
+    np.testing.assert_allclose(got, np.vstack([1.0 + 2.0 * p[0] - 3.0 * p[1],
+                                               0.5 * p[0] + p[1]]), atol=1e-12)
+
+
+def test_the_lid_drags_the_fluid_and_stays_in_place():
+    """40 steps at L/dx = 20 with ql_delta_les: the fluid under the lid moves with it, the
+    bottom barely; the lid keeps u = (U, 0) and its positions; no fluid leaves the cavity."""
+    sim = Simulation(resolve({"case": "lid_driven_cavity", "scheme": "ql_delta_les",
+                              "lid_driven_cavity": {"L_dx": 20}, "time": {"max_steps": 40}}))
+    sim.initialise()
+    lid0 = np.sort(sim.state.id[(sim.state.kind == WALL) & (sim.state.u[0] > 0)])
+    for _ in range(40):
+        sim.step()
+    st, dx = sim.state, sim.setup.dx
+    fl = st.kind == FLUID
+    top = fl & (st.x[1] > 1 - 2 * dx)
+    bottom = fl & (st.x[1] < 2 * dx)
+    assert st.u[0, top].mean() > 0.2 and abs(st.u[0, bottom].mean()) < 0.02
+    lid = (st.kind == WALL) & (st.u[0] > 0)
+    assert np.array_equal(np.sort(st.id[lid]), lid0) and len(lid0) == 4 * 20
+    assert np.all(st.u[:, lid] == np.array([[1.0], [0.0]]))
+    assert np.all(st.x[1, lid] > 1.0)
+    assert np.all((st.x[:, fl] > 0) & (st.x[:, fl] < 1))
+
+
+@pytest.mark.parametrize("raw,match", [
+    ({"scheme": "sps"}, "no density diffusion"),
+    ({"lid_driven_cavity": {"Ma": 0.3}}, "exceeds 0.1"),
+    ({"lid_driven_cavity": {"wall_layers": 2}}, "at least one kernel radius"),
+])
+def test_bad_cavities_are_refused(raw, match):
+    with pytest.raises(ConfigError, match=match):
+        resolve({"case": "lid_driven_cavity", **raw})

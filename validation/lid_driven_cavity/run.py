@@ -1,0 +1,123 @@
+"""Lid-driven cavity against Ghia, Ghia & Shin 1982: centreline u(y) and v(x) of the steady flow.
+
+Usage (from the repository root, after `pip install -e .`):
+
+    python validation/lid_driven_cavity/run.py --scheme delta_sph --Re 100 --res 100
+    python validation/lid_driven_cavity/run.py --table        # results.md and cavity.png from data/
+
+Each run goes to tU/L = --t-end (20 by default) and records, every 1 L/U, the RMS and maximum
+deviation (in units of U) of u on x = L/2 and v on y = L/2 from Ghia's table at its 15 interior
+points (Shepard interpolation of the fluid particles with the SPH kernel:
+lesph.cases.lid_driven_cavity.centreline), so the table shows how steady the flow is.  Writes
+data/<scheme>_Re<Re>_<res>.csv (history), data/profiles_<scheme>_Re<Re>_<res>.csv (final
+centreline values), results.md and cavity.png next to this script.  Wall time on 2 cores at
+L/dx = 100, Re = 100, to tU/L = 20: about 6 min (delta_sph) and 30 min (ql_delta_les, whose
+nu^delta limit at the lid's corners is 5 times below the acoustic one).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+DATA = HERE / "data"
+
+
+def run(scheme: str, Re: float, res: int, t_end: float) -> None:
+    from lesph.cases import lid_driven_cavity as cav
+    from lesph.runconfig import resolve
+    from lesph.simulation import Simulation
+    params = resolve({"case": "lid_driven_cavity", "scheme": scheme,
+                      "lid_driven_cavity": {"Re": Re, "L_dx": res}, "time": {"t_end": t_end},
+                      "output": {"snapshot_every": 1.0}})
+    cp = params["lid_driven_cavity"]
+    T = cp["L"] / cp["U"]
+    sim = Simulation(params)
+    sim.initialise()
+    rows, t0 = [], time.perf_counter()
+    tag = f"{scheme}_Re{int(Re)}_{res}"
+    while sim.t < t_end * T * (1 - 1e-12):
+        sim.step()
+        if sim.snapshots.next <= sim.t * (1 + 1e-12):       # landed on a whole tU/L
+            sim.snapshots.advance(sim.t)
+            st = sim.state
+            fl = st.kind == 0
+            e = cav.ghia_errors(cp, st.x[:, fl], st.u[:, fl], (st.m / st.rho)[fl], sim.setup.h)
+            rows.append((sim.t / T, sim.step_count, e["rms_u"], e["max_u"], e["rms_v"],
+                         e["max_v"], time.perf_counter() - t0))
+            print(f"{tag}: tU/L = {sim.t / T:5.1f}, step {sim.step_count}, u rms/max "
+                  f"{e['rms_u']:.4f}/{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/"
+                  f"{e['max_v']:.4f}, {rows[-1][-1]:.0f} s ({sim.dt_limit})", flush=True)
+    DATA.mkdir(exist_ok=True)
+    np.savetxt(DATA / f"{tag}.csv", np.array(rows), delimiter=",",
+               header="tU_L,step,rms_u,max_u,rms_v,max_v,wall_s", comments="")
+    np.savetxt(DATA / f"profiles_{tag}.csv", np.vstack([e["u"], e["v"]]).T, delimiter=",",
+               header="u_over_U_at_ghia_y,v_over_U_at_ghia_x", comments="")
+
+
+def table() -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from lesph.cases import lid_driven_cavity as cav
+    runs = sorted(p.stem for p in DATA.glob("*_Re*_*.csv") if not p.stem.startswith("profiles"))
+    lines = ["# Lid-driven cavity against Ghia, Ghia & Shin 1982", "",
+             "Command: `python validation/lid_driven_cavity/run.py --scheme S --Re RE --res N`, "
+             "then `--table`.  Deviations from Ghia's Tables I (u on x = L/2) and II (v on "
+             "y = L/2) at their 15 interior points, in units of the lid speed U, at the end of "
+             "the run; `change` is the largest change of the four numbers over the last 5 L/U "
+             "(how steady the flow is).  Wall time on this 2-core machine, shared with other "
+             "jobs.", "",
+             "| scheme | Re | L/dx | tU/L | u RMS | u max | v RMS | v max | change (last 5 L/U) "
+             "| steps | wall s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    Res = sorted({int(r.split("_Re")[1].split("_")[0]) for r in runs})
+    fig, axes = plt.subplots(1, max(1, len(Res)), figsize=(5 * max(1, len(Res)), 4.5),
+                             squeeze=False)
+    for r in runs:
+        d = np.loadtxt(DATA / f"{r}.csv", delimiter=",", skiprows=1, ndmin=2)
+        scheme, rest = r.split("_Re")
+        Re, res = (int(v) for v in rest.split("_"))
+        last = d[-1]
+        old = d[max(0, len(d) - 6)]
+        change = np.abs(last[2:6] - old[2:6]).max()
+        lines.append(f"| {scheme} | {Re} | {res} | {last[0]:.0f} | {last[2]:.4f} | {last[3]:.4f} "
+                     f"| {last[4]:.4f} | {last[5]:.4f} | {change:.4f} | {int(last[1])} | "
+                     f"{last[6]:.0f} |")
+        p = np.loadtxt(DATA / f"profiles_{r}.csv", delimiter=",", skiprows=1)
+        ax = axes[0, Res.index(Re)]
+        ax.plot(p[:, 0], cav.GHIA_Y[1:-1], ".-", label=f"u(y), {scheme}, L/dx = {res}")
+        ax.plot(cav.GHIA_X[1:-1], p[:, 1], ".-", label=f"v(x), {scheme}, L/dx = {res}")
+    for Re in Res:
+        ax = axes[0, Res.index(Re)]
+        ax.plot(cav.GHIA_U[Re], cav.GHIA_Y, "ko", mfc="none", label="Ghia u(y)")
+        ax.plot(cav.GHIA_X, cav.GHIA_V[Re], "ks", mfc="none", label="Ghia v(x)")
+        ax.set(title=f"Re = {Re}", xlabel="u/U  |  x/L", ylabel="y/L  |  v/U")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(HERE / "cavity.png", dpi=120)
+    (HERE / "results.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scheme", nargs="+", default=["delta_sph", "ql_delta_les"])
+    ap.add_argument("--Re", type=float, nargs="+", default=[100.0])
+    ap.add_argument("--res", type=int, nargs="+", default=[100])
+    ap.add_argument("--t-end", type=float, default=20.0)
+    ap.add_argument("--table", action="store_true")
+    a = ap.parse_args()
+    if not a.table:
+        for s in a.scheme:
+            for Re in a.Re:
+                for r in a.res:
+                    run(s, Re, r, a.t_end)
+    table()
+
+
+if __name__ == "__main__":
+    main()
