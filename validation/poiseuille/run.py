@@ -113,8 +113,10 @@ def table() -> None:
               "Monaghan-Gingold viscous term with h = 2 dx carries 0.959 of the exact shear "
               "stress of a lattice-aligned shear flow (a direct lattice sum, independent of dx; "
               "docs/physics.md §11.1), so the flow runs towards a steady state about 4 % fast "
-              "at every resolution; every scheme shows the same numbers because at Re = 0.0125 "
-              "and rest-like states their LES and shifting terms are negligible."]
+              "at every resolution; the three delta-SPH-family schemes share that term and show "
+              "the same numbers (at Re = 0.0125 their LES and shifting terms are negligible).  "
+              "sps has the Lo-Shao laminar term instead (a Laplacian of the Morris form), whose "
+              "lattice error is smaller: 1.7 % to 1.4 %, falling slowly."]
     wall = DATA / "wall_seconds.csv"
     if wall.exists():
         lines += ["", "Wall time (2 cores, shared with other jobs; the first run of a scheme "
