@@ -13,7 +13,8 @@ whose centreline speed tends to U = F H^2 / (8 nu) on the viscous time H^2 / nu.
 speed follows Morris et al.'s rule for density variations of 1 %: c0 = 10 max(U, sqrt(F H),
 sqrt(nu U / H)).  Defaults are theirs (H = 1 mm, nu = 1e-6 m^2/s, F = 1e-4 m/s^2: Re = U H /
 nu = 0.0125); the channel is ``length_dx`` particles long (the flow does not vary along x, so a
-short periodic strip suffices).  The default runs to t = 0.2 H^2/nu (0.2 s), 640 steps at
+short periodic strip suffices).  With ``walls = "free_slip"`` nothing resists the force and the
+exact solution is the plug u = F t (the verdict then measures against it).  The default runs to t = 0.2 H^2/nu (0.2 s), 640 steps at
 H/dx = 40: 10 s on 2 cores.
 """
 
@@ -43,6 +44,8 @@ PARAMS = {
     "rho0": Param(float, 1000.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
     "wall_layers": Param(int, 4, "wall thickness in particles (>= the kernel radius R / dx)",
                          lo=1, hi=16),
+    "walls": Param(str, "no_slip", "wall condition: no_slip (Poiseuille) or free_slip (the "
+                   "fluid then accelerates as a plug, u = F t)", choices=("no_slip", "free_slip")),
 }
 
 DEFAULTS = {
@@ -82,13 +85,17 @@ def setup(params: dict) -> Setup:
     box = Box((0.0, -t), (Lx, H + t), (True, False))
     return Setup(dim=2, box=box, dx=dx, h=smoothing_length(dx), rho0=params["rho0"],
                  c0=sound_speed(params), nu=params["nu"], U=centreline_speed(params),
-                 walls=True, g=(params["F"], 0.0), interior=((-math.inf, 0.0), (math.inf, H)))
+                 walls=True, g=(params["F"], 0.0), interior=((-math.inf, 0.0), (math.inf, H)),
+                 free_slip=params["walls"] == "free_slip")
 
 
 def exact(params: dict, y, t: float) -> np.ndarray:
-    """u_x(y, t) of the series (Morris et al. 1997, eq. 21) at heights y in [0, H]."""
+    """u_x(y, t) of the series (Morris et al. 1997, eq. 21) at heights y in [0, H]; with
+    free-slip walls the plug u = F t."""
     H, F, nu = params["H"], params["F"], params["nu"]
     y = np.asarray(y, dtype=float)
+    if params["walls"] == "free_slip":
+        return np.full(y.shape, F * t)
     u = F / (2.0 * nu) * y * (H - y)
     for k in range(1, 2 * TERMS, 2):
         u -= (4.0 * F * H * H / (nu * math.pi ** 3 * k ** 3) * np.sin(k * math.pi * y / H)

@@ -46,3 +46,14 @@ def wall_divergence_velocity_i(u_w, u_noslip, beyond):
     others (the tangential ones: the mirror 2U - u_f of a sliding lid would jump at its corners
     and empty them).  Units: m/s."""
     return u_noslip if beyond else u_w
+
+
+@physics
+def wall_free_slip_velocity_i(sum_uW, sum_W):
+    """One tangential component of u~_w at a free-slip wall: the fluid's Shepard mean
+    sum_f u_f W_wf / sum_f W_wf, so the fluid sees no velocity difference across the wall and no
+    shear (Adami et al. 2012, §2.3; the normal components keep the mirror of
+    :func:`wall_noslip_velocity_i`).  0 with no fluid in reach.  Units: m/s."""
+    if sum_W > 0.0:
+        return sum_uW / sum_W
+    return 0.0

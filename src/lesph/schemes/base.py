@@ -32,6 +32,7 @@ class Setup:
     walls: bool = False                 # the case has wall particles (lesph.schemes.walls)
     g: tuple[float, ...] | None = None  # body force per unit mass (m/s^2); walls only
     free_surface: bool = False          # the fluid has a free surface (lesph.schemes.free_surface)
+    free_slip: bool = False             # the walls are free-slip (else no-slip)
     # the container's interior (lo, hi) per axis: wall particles lie beyond its faces (walls only;
     # +-inf along an axis without walls)
     interior: tuple[tuple[float, ...], tuple[float, ...]] | None = None

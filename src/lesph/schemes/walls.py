@@ -37,8 +37,8 @@ from ..kernels import wendland_c2_W
 from ..particles import FLUID, WALL
 from ..physics.energy import term_power_i
 from ..physics.eos import density_linear_i, particle_volume_i
-from ..physics.walls import (wall_divergence_velocity_i, wall_noslip_velocity_i,
-                             wall_pressure_i)
+from ..physics.walls import (wall_divergence_velocity_i, wall_free_slip_velocity_i,
+                             wall_noslip_velocity_i, wall_pressure_i)
 from ..vec import vector_ops
 from . import free_surface as free_surface_passes
 from .stages import Pass
@@ -60,13 +60,15 @@ RATES = ("dxdt_f", "acc_f", "drho_f")
 
 
 @lru_cache(maxsize=None)
-def wall_state_body(DIM):
+def wall_state_body(DIM, FREE_SLIP=False):
     """The ``wall_state`` pass: on a wall particle w, the sums over fluid neighbours f of W_wf,
     p_f W_wf, rho_f (x_w - x_f) W_wf and u_f W_wf, closed by :func:`wall_pressure_i`,
     :func:`density_linear_i`, :func:`wall_noslip_velocity_i` and, for the continuity term,
     :func:`wall_divergence_velocity_i` (the container's interior is [interior_lo,
     interior_hi]); fluid particles gather nothing and copy their u, rho, p, V (and u as
-    u_div)."""
+    u_div).  FREE_SLIP: the tangential components of u~ (along the axes on which the wall
+    particle does not lie beyond the interior) are the fluid's mean,
+    :func:`wall_free_slip_velocity_i`."""
     v = vector_ops(DIM)
     load, store, zero, axpy, dot = v.load, v.store, v.zero, v.axpy, v.dot
 
@@ -101,8 +103,9 @@ def wall_state_body(DIM):
             O.V[i] = particle_volume_i(P.m[i], rho_w)
             for a in range(DIM):
                 u_ns = wall_noslip_velocity_i(P.u[a, i], suW[a], sW)
-                O.u[a, i] = u_ns
                 beyond = P.x[a, i] < P.interior_lo[a] or P.x[a, i] > P.interior_hi[a]
+                O.u[a, i] = wall_free_slip_velocity_i(suW[a], sW) if FREE_SLIP and not beyond \
+                    else u_ns
                 O.u_div[a, i] = wall_divergence_velocity_i(P.u[a, i], u_ns, beyond)
         else:
             O.p[i] = P.p[i]
@@ -111,7 +114,8 @@ def wall_state_body(DIM):
             store(O.u, i, load(P.u, i))
             store(O.u_div, i, load(P.u, i))
 
-    return pair_gather(v, init, pair, finish, "walls.wall_state", f"DIM={DIM}", active=active)
+    return pair_gather(v, init, pair, finish, "walls.wall_state",
+                       f"DIM={DIM},free_slip={FREE_SLIP}", active=active)
 
 
 @lru_cache(maxsize=None)
@@ -158,7 +162,7 @@ def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB):
 
 
 def _wall_state(scheme, terms):
-    return wall_state_body(scheme.dim)
+    return wall_state_body(scheme.dim, scheme.setup.free_slip)
 
 
 def _wall_still(scheme, terms):
