@@ -22,6 +22,18 @@ from ..kernels import kernel_radius, smoothing_length
 from ..particles import FLUID, WALL, Particles
 
 
+MACH_LIMIT = 0.1
+
+
+def check_mach(name: str, params: dict) -> None:
+    """Ma <= 0.1 unless ``allow_high_mach`` (the rule of every case): density variations
+    ~Ma^2 stay below about 1 %."""
+    if params["Ma"] > MACH_LIMIT and not params["allow_high_mach"]:
+        raise ConfigError(f"{name}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density "
+                          f"variations (~Ma^2) exceed about 1 %; set {name}.allow_high_mach = "
+                          f"true to run anyway")
+
+
 def min_layers() -> int:
     """The fewest wall layers of thickness dx that cover one kernel radius R."""
     return int(math.ceil(kernel_radius(smoothing_length(1.0)) - 1e-12))

@@ -50,17 +50,6 @@ DEFAULTS = {
     "output": {"snapshot_every": 0.2, "checkpoint_every": 1.2},
 }
 
-MACH_LIMIT = 0.1
-
-
-def check_mach(name: str, params: dict) -> None:
-    """Ma <= 0.1 unless allowed (the rule of every case)."""
-    if params["Ma"] > MACH_LIMIT and not params["allow_high_mach"]:
-        raise ConfigError(f"{name}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density "
-                          f"variations (~Ma^2) exceed about 1 %; set {name}.allow_high_mach = "
-                          f"true to run anyway")
-
-
 def geometry(params: dict) -> dict:
     """dx, the fluid block, the tank interior and the walls (by axis: lower, upper face)."""
     H = params["H"]
@@ -72,7 +61,7 @@ def geometry(params: dict) -> dict:
 
 
 def check(params: dict, run: dict, name: str = NAME) -> None:
-    check_mach(name, params)
+    container.check_mach(name, params)
     container.check_layers(name, params["wall_layers"])
     g = geometry(params)
     container.check_inside(name, "water", *g["fluid"], *g["inner"], g["dx"])

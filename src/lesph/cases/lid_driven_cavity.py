@@ -26,7 +26,6 @@ from ..kernels import kernel_norm, kernel_radius, smoothing_length, wendland_c2_
 from ..particles import Particles
 from ..schemes.base import Setup
 from . import container
-from .hydrostatic_tank import check_mach
 
 NAME = "lid_driven_cavity"
 DOC = "square cavity under a sliding lid, against Ghia, Ghia & Shin 1982"
@@ -72,7 +71,7 @@ GHIA_V = {
 
 
 def check(params: dict, run: dict, name: str = NAME) -> None:
-    check_mach(name, params)
+    container.check_mach(name, params)
     container.check_layers(name, params["wall_layers"])
     if run["scheme"] == "sps":
         raise ConfigError(f"{name}: the sps scheme, which has no density diffusion, loses the "

@@ -30,6 +30,7 @@ from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
 from . import container
+from .taylor_green import min_resolution
 
 NAME = "poiseuille"
 DOC = "start-up of plane Poiseuille flow between no-slip walls, against Morris et al. 1997"
@@ -70,7 +71,6 @@ def sound_speed(params: dict) -> float:
 def check(params: dict, run: dict, name: str = NAME) -> None:
     container.check_layers(name, params["wall_layers"])
     container.check_body_force(name, (params["F"], 0.0), (True, False), (False, True))
-    from .taylor_green import min_resolution
     need = min_resolution(run["numerics"]["neighbour_skin"])
     if params["length_dx"] < need:
         raise ConfigError(f"{name}.length_dx: the periodic channel must be at least {need} "
