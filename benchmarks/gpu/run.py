@@ -93,7 +93,8 @@ def checks() -> dict:
     t = time.perf_counter()
     with open(OUT / "checks.log", "w") as logf:
         r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-s", "-p", "no:cacheprovider",
-                            "tests/backends/cuda_checks.py"], cwd=ROOT, env=env, stdout=logf,
+                            # one process (the GPU is one device), not the suite's workers
+                            "-o", "addopts=-m 'not slow'", "tests/backends/cuda_checks.py"], cwd=ROOT, env=env, stdout=logf,
                            stderr=subprocess.STDOUT, timeout=max(60.0, min(240.0, left() - 110)))
     lines = (OUT / "checks.log").read_text().strip().splitlines()
     worst: dict = {}

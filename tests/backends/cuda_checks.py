@@ -112,8 +112,16 @@ def evaluate(name, dim, be, budget=True):
     return setup, params, (x, u, rho, m), out, sch
 
 
-@pytest.mark.parametrize("dim", [2, 3])
-@pytest.mark.parametrize("name", SCHEME_NAMES)
+# Every scheme in 2D, ql_delta_les in 3D; on the simulator the other three schemes' 3D RHS
+# are marked slow (pytest -m slow): the bodies are the CPU's (their 3D physics is checked
+# there against the same dense references and compiled to PTX by test_cuda_ptx), so each
+# adds ~20 s of simulated threads and no new path through the CUDA backend.
+SLOW_ON_SIM = () if GPU else (pytest.mark.slow,)
+RHS_CASES = ([(s, 2) for s in SCHEME_NAMES] + [("ql_delta_les", 3)]
+             + [pytest.param(s, 3, marks=SLOW_ON_SIM) for s in SCHEME_NAMES[1:]])
+
+
+@pytest.mark.parametrize("name,dim", RHS_CASES)
 def test_one_rhs_equals_cpu_and_dense_reference(name, dim):
     setup, params, (x, u, rho, m), g, sch = evaluate(name, dim, GPU_BE)
     c = evaluate(name, dim, CPU_BE)[3]
@@ -197,8 +205,12 @@ def series_errors(gs, cs) -> dict:
     return errs
 
 
-RUNS = ([("ql_delta_les", 2), ("sps", 2), ("ql_delta_les", 3)] if GPU else
-        [(s, 2) for s in SCHEME_NAMES] + [("ql_delta_les", 3)])
+# runs: the quasi-Lagrangian scheme (shifting, per-stage L and ||D||), SPS (its Shepard
+# filter between steps) and the 3D path; on the simulator the runs of delta_les and
+# delta_sph are slow (a step launches the bodies whose RHS is checked above, through the
+# same integrator as the other two)
+RUNS = ([("ql_delta_les", 2), ("sps", 2), ("ql_delta_les", 3)]
+        + [pytest.param(s, 2, marks=SLOW_ON_SIM) for s in ("delta_les", "delta_sph")])
 
 
 @pytest.mark.parametrize("name,dim", RUNS)
