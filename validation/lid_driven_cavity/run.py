@@ -5,6 +5,11 @@ Usage (from the repository root, after `pip install -e .`):
     python validation/lid_driven_cavity/run.py --scheme delta_sph --Re 100 --res 100
     python validation/lid_driven_cavity/run.py --table        # results.md and cavity.png from data/
 
+A run too long for one sitting (L/dx = 200) runs as `lesph run lid_driven_cavity --set
+scheme=S --set lid_driven_cavity.L_dx=200 --set lid_driven_cavity.Re=RE --out RUN_DIR`, which
+`lesph run --restart RUN_DIR` continues bitwise after a stop; `--from-run RUN_DIR` then reads
+its snapshots (one per L/U) into the same data/ files.
+
 Each run goes to tU/L = --t-end (20 by default) and records, every 1 L/U, the RMS and maximum
 deviation (in units of U) of u on x = L/2 and v on y = L/2 from Ghia's table at its 15 interior
 points (Shepard interpolation of the fluid particles with the SPH kernel:
@@ -20,6 +25,7 @@ about 8 times as long.  The Lagrangian schemes lose particles at the lid's corne
 from __future__ import annotations
 
 import argparse
+import xml.etree.ElementTree as ET
 import time
 from pathlib import Path
 
@@ -55,12 +61,51 @@ def run(scheme: str, Re: float, res: int, t_end: float) -> None:
                   f"{e['rms_u']:.4f}/{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/"
                   f"{e['max_v']:.4f}, {rows[-1][-1]:.0f} s ({sim.dt_limit})", flush=True)
             # written at every L/U, so a run stopped early keeps what it measured
-            DATA.mkdir(exist_ok=True)
-            np.savetxt(DATA / f"{tag}.csv", np.array(rows), delimiter=",",
-                       header="tU_L,step,rms_u,max_u,rms_v,max_v,wall_s", comments="")
-            np.savetxt(DATA / f"profiles_{tag}.csv", np.vstack([e["u"], e["v"]]).T,
-                       delimiter=",", header="u_over_U_at_ghia_y,v_over_U_at_ghia_x",
-                       comments="")
+            write(tag, rows, e)
+
+
+def write(tag: str, rows: list, e: dict) -> None:
+    """data/<tag>.csv (the history) and data/profiles_<tag>.csv (the last centrelines)."""
+    DATA.mkdir(exist_ok=True)
+    np.savetxt(DATA / f"{tag}.csv", np.array(rows), delimiter=",",
+               header="tU_L,step,rms_u,max_u,rms_v,max_v,wall_s", comments="")
+    np.savetxt(DATA / f"profiles_{tag}.csv", np.vstack([e["u"], e["v"]]).T,
+               delimiter=",", header="u_over_U_at_ghia_y,v_over_U_at_ghia_x", comments="")
+
+
+def from_run(run_dir: Path) -> None:
+    """The same history from the snapshots of a `lesph run lid_driven_cavity` run directory
+    (one per L/U by the case's default), for runs too long for one sitting: `lesph run
+    --restart` continues them bitwise.  The wall time is the run's own (timeseries.csv)."""
+    from lesph.cases import CASES
+    from lesph.cases import lid_driven_cavity as cav
+    from lesph.config import load_toml
+    from lesph.io import read_csv, read_vtp
+    from lesph.runconfig import resolve
+    params = resolve(load_toml(run_dir / "params.toml"))
+    if params["case"] != "lid_driven_cavity":
+        raise SystemExit(f"{run_dir}: a {params['case']} run, not lid_driven_cavity")
+    cp = params["lid_driven_cavity"]
+    h = CASES["lid_driven_cavity"].setup(cp).h
+    T = cp["L"] / cp["U"]
+    cols, series = read_csv(run_dir / "timeseries.csv")
+    ts = np.array([[r[cols.index(c)] for c in ("t", "step", "wall_s")] for r in series],
+                  dtype=float)
+    rows, e = [], None
+    for ds in ET.parse(run_dir / "particles.pvd").getroot().iter("DataSet"):
+        t = float(ds.get("timestep"))
+        if t <= 0.0:
+            continue
+        x, d = read_vtp(run_dir / ds.get("file"))
+        fl = d["kind"] == 0
+        e = cav.ghia_errors(cp, x[:2, fl], d["velocity"][:2, fl], d["V"][fl], h)
+        k = min(np.searchsorted(ts[:, 0], t * (1 - 1e-12)), len(ts) - 1)  # the row at t or after
+        rows.append((t / T, ts[k, 1], e["rms_u"], e["max_u"], e["rms_v"], e["max_v"], ts[k, 2]))
+        print(f"{run_dir.name}: tU/L = {t / T:5.1f}, u rms/max {e['rms_u']:.4f}/"
+              f"{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/{e['max_v']:.4f}")
+    if e is None:
+        raise SystemExit(f"{run_dir}: no snapshot after t = 0 yet")
+    write(f"{params['scheme']}_Re{int(cp['Re'])}_{cp['L_dx']}", rows, e)
 
 
 def table() -> None:
@@ -114,8 +159,13 @@ def main():
     ap.add_argument("--res", type=int, nargs="+", default=[100])
     ap.add_argument("--t-end", type=float, default=20.0)
     ap.add_argument("--table", action="store_true")
+    ap.add_argument("--from-run", type=Path, nargs="+", metavar="RUN_DIR",
+                    help="the history of `lesph run lid_driven_cavity` run directories")
     a = ap.parse_args()
-    if not a.table:
+    if a.from_run:
+        for d in a.from_run:
+            from_run(d)
+    elif not a.table:
         for s in a.scheme:
             for Re in a.Re:
                 for r in a.res:
