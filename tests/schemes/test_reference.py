@@ -25,7 +25,7 @@ def state(dim):
 
 def constants(setup, params):
     return {"h": setup.h, "dx": setup.dx, "rho0": setup.rho0, "c0": setup.c0, "nu": setup.nu,
-            "U": setup.U, "R_pst": params.get("R_pst", 0.0), "n_pst": params.get("n_pst", 4),
+            "U": setup.U * params.get("shift_scale", 1.0), "R_pst": params.get("R_pst", 0.0), "n_pst": params.get("n_pst", 4),
             "C_S": params.get("C_S", 0.0), "C_delta": params.get("C_delta", 0.0),
             "delta": params.get("delta", 0.0), "C_s": params.get("C_s", 0.0),
             "C_I": params.get("C_I", 0.0)}
@@ -94,3 +94,28 @@ def test_scheme_equals_dense_reference(name, states):
     print(f"\n{name} {dim}D, N = {x.shape[1]}: " + ", ".join(f"{k} {v:.1e}"
                                                             for k, v in errs.items()))
     assert max(errs.values()) < TOL, errs
+
+
+def test_shift_scale_scales_the_shifting_speed_and_its_clamp(states):
+    """ql_delta_les with shift_scale f = 0.3 against the dense reference with U -> f U in the
+    shifting law (prefactor and clamp): du, dx/dt and the rates (the shifting terms) to 1e-12,
+    and the clamp binds at f U/2 for some particles but not all."""
+    dim, (setup, nl, x, u, rho, m), pairs = states
+    cls = SCHEMES["ql_delta_les"]
+    params = defaults(cls, shift_scale=0.3)
+    sch = cls(params, setup, BE)
+    ref = reference("ql_delta_les", setup, params, pairs, u, rho, m)
+    r = sch.rhs(x, u, rho, m, nl)
+    on = sch.default_terms()
+    errs = {"du": rel(sch.last["du"], ref["du"]), "dx/dt": rel(r.dxdt, ref["dxdt"]),
+            "du/dt": rel(r.dudt, sum(v for (k, t), v in ref["terms"].items()
+                                     if k == "dudt" and t in on)),
+            "drho/dt": rel(r.drhodt, sum(v for (k, t), v in ref["terms"].items()
+                                         if k == "drhodt" and t in on))}
+    assert max(errs.values()) < TOL, errs
+    norms = np.sqrt((sch.last["du"] ** 2).sum(axis=0))
+    assert norms.max() <= 0.15 * setup.U * (1 + 1e-12)
+    assert 0 < (norms > 0.15 * setup.U * (1 - 1e-12)).sum() < norms.size
+    full = cls(defaults(cls), setup, BE)
+    full.rhs(x, u, rho, m, nl)
+    assert not np.allclose(full.last["du"], sch.last["du"])

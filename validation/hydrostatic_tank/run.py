@@ -5,6 +5,7 @@ Usage (from the repository root, after `pip install -e .`):
 
     python validation/hydrostatic_tank/run.py                  # every scheme, both starts
     python validation/hydrostatic_tank/run.py --scheme delta_sph --settle 500
+    python validation/hydrostatic_tank/run.py --scheme ql_delta_les --shift-scale 1 0.1
 
 Two starts: the lattice with the continuous hydrostatic density (--settle 0), and the same
 settled first by 500 steps of kinetic damping (the case's settle_steps, lesph.settle), after
@@ -31,11 +32,12 @@ SCHEMES = ("ql_delta_les", "delta_les", "delta_sph", "sps")
 STEPS = 1000
 
 
-def run(scheme: str, H_dx: int, settle: int) -> dict:
+def run(scheme: str, H_dx: int, settle: int, shift_scale: float = 1.0) -> dict:
     from lesph.cases import hydrostatic_tank as ht
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
-    params = resolve({"case": "hydrostatic_tank", "scheme": scheme,
+    over = {scheme: {"shift_scale": shift_scale}} if shift_scale != 1.0 else {}
+    params = resolve({"case": "hydrostatic_tank", "scheme": scheme, **over,
                       "hydrostatic_tank": {"H_dx": H_dx, "settle_steps": settle},
                       "time": {"max_steps": STEPS}, "output": {"snapshot_every": 0.0}})
     sim = Simulation(params)
@@ -69,13 +71,14 @@ def run(scheme: str, H_dx: int, settle: int) -> dict:
     row = dict(zip(sim.series_columns(), sim.series[-1]))
     Qsum = sum(abs(v) for k, v in row.items() if k.startswith("Q_"))
     DATA.mkdir(exist_ok=True)
-    tag = f"{scheme}_settle{settle}"
+    tag = f"{scheme}_settle{settle}" + (f"_f{shift_scale:g}" if over else "")
     np.savetxt(DATA / f"{tag}.csv", np.array(speeds), delimiter=",",
                header="t,max_u_over_sqrt_gH", comments="")
     np.savetxt(DATA / f"profile_{tag}.csv", prof, delimiter=",",
                header="y_over_H,p_over_rho0_g_H", comments="")
     s = np.array(speeds)
-    out = {"scheme": scheme, "settle": settle, "tag": tag, "settle_wall": settle_wall,
+    label = scheme + (f" (shift_scale {shift_scale:g})" if over else "")
+    out = {"scheme": label, "name": scheme, "settle": settle, "tag": tag, "settle_wall": settle_wall,
            "steps": sim.step_count, "t": sim.t, "u_end": s[-1, 1],
            "u_max": s[:, 1].max(), "t_umax": s[np.argmax(s[:, 1]), 0], "p_worst": err[fl].max(),
            "p_bulk": err[bulk].max(), "p_col": col_err, "res": row["E_residual"] / Qsum,
@@ -90,15 +93,19 @@ def main():
     ap.add_argument("--H-dx", type=int, default=40)
     ap.add_argument("--settle", type=int, nargs="+", default=[0, 500],
                     help="settling steps before t = 0 (0: the lattice start)")
+    ap.add_argument("--shift-scale", type=float, nargs="+", default=[1.0, 0.1],
+                    help="ql_delta_les's shift_scale values (each a run of its own)")
     a = ap.parse_args()
-    res = [run(s, a.H_dx, n) for n in a.settle for s in a.scheme]
+    res = [run(s, a.H_dx, n, f) for n in a.settle for s in a.scheme
+           for f in (a.shift_scale if s == "ql_delta_les" else [1.0])]
     lines = ["# Still tank (hydrostatic), H/dx = %d, %d steps" % (a.H_dx, STEPS), "",
              "Command: `python validation/hydrostatic_tank/run.py`.  Speeds in units of sqrt(g H); "
              "pressure errors in units of rho0 g H; `column`: the largest error of the row means "
              "of the centre column; `bulk`: the worst particle 3 dx from the surface and walls; "
              "`worst`: the worst fluid particle anywhere (a bottom corner); residual: "
              "E_residual / sum |Q|; `settle`: steps of kinetic damping before t = 0 (0: the "
-             "lattice start), and their wall time.", "",
+             "lattice start), and their wall time; `shift_scale`: ql_delta_les's shifting speed as a "
+             "fraction of U = sqrt(g H) (1: the seed's law).", "",
              "| scheme | settle (wall s) | steps | t (s) | max\\|u\\| end | max\\|u\\| over run (at t) "
              "| p column | p bulk | p worst | budget residual | wall s |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -114,7 +121,8 @@ def main():
     import matplotlib.pyplot as plt
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     for k, r in enumerate(res):
-        style = dict(ls="-" if r["settle"] else ":", color=f"C{a.scheme.index(r['scheme'])}")
+        k = a.scheme.index(r["name"]) + (len(a.scheme) if r["scheme"] != r["name"] else 0)
+        style = dict(ls="-" if r["settle"] else ":", color=f"C{k}")
         name = f"{r['scheme']}, " + (f"settled {r['settle']}" if r["settle"] else "lattice")
         p = np.loadtxt(DATA / f"profile_{r['tag']}.csv", delimiter=",", skiprows=1)
         a1.plot(p[:, 1] - (1 - p[:, 0]), p[:, 0], marker=".", ms=3, label=name, **style)

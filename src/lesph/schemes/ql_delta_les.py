@@ -47,6 +47,11 @@ class QLDeltaLES(DeltaLESBase):
         "R_pst": Param(float, 0.2, "R_pst of the shifting weight 1 + R_pst (W/W(dx))^n_pst  "
                        "[Headway eq. 24]", lo=0.0),
         "n_pst": Param(int, 4, "n_pst of the shifting weight  [Headway eq. 24]", lo=1, hi=16),
+        "shift_scale": Param(float, 1.0, "f, the shifting's speed as a fraction of the case's "
+                             "reference speed U = Ma c0: du_hat = -f Ma ell c0 sum_j [...] and the "
+                             "clamp f U_max/2 (1: Headway eqs. 23-24; still water, whose U is the "
+                             "wave speed sqrt(g H), may take less: docs/physics.md §11.5)",
+                             lo=0.0, lo_open=True, hi=1.0),
         "divergence_correction": Param(bool, False, "add T_i = -(rho0/rho_i) u_i <div du>, the "
                                        "-u div(du) part of eq. (9) absent from eq. (18) "
                                        "[docs/physics.md §2.5]; not momentum-conservative"),
@@ -70,8 +75,9 @@ class QLDeltaLES(DeltaLESBase):
 
     def constants(self):
         s, h = self.setup, self.setup.h
-        # the shifting velocity's scales [Headway eqs. 23-24]
-        return {**super().constants(), "Ma": s.U / s.c0, "U_max": s.U,
+        # the shifting velocity's scales [Headway eqs. 23-24], both times shift_scale
+        f = self.params["shift_scale"]
+        return {**super().constants(), "Ma": f * s.U / s.c0, "U_max": f * s.U,
                 "R_pst": self.params["R_pst"],
                 "W_dx": wendland_c2_W(s.dx, h, kernel_norm(s.dim, h))}
 
