@@ -77,6 +77,25 @@ def test_restart_refuses_hand_edited_physics(tmp_path):
         restart(d, {"time.max_steps": 4}, progress=False)
 
 
+def test_restart_of_a_checkpoint_older_than_a_parameter(tmp_path):
+    """A checkpoint written before a parameter existed (its params lack the key) restarts when
+    the key is at its default, the former behaviour, and is refused when it is not."""
+    from lesph import io
+    from lesph.rundir import RunDirError
+    d = tmp_path / "r"
+    start(tg_params(scheme="ql_delta_les", time__max_steps=2), d, progress=False)
+    ck = sorted((d / "checkpoints").glob("ckpt_*.h5"))[-1]
+    arrays, attrs = io.read_checkpoint(ck)
+    assert attrs["params"]["ql_delta_les"].pop("shift_scale") == 1.0
+    io.write_checkpoint(ck, arrays, attrs)
+    text = (d / "params.toml").read_text()
+    (d / "params.toml").write_text(text.replace("shift_scale = 1.0", "shift_scale = 0.5"))
+    with pytest.raises(RunDirError, match="ql_delta_les.shift_scale in params.toml differs"):
+        restart(d, {"time.max_steps": 3}, progress=False)
+    (d / "params.toml").write_text(text)
+    assert restart(d, {"time.max_steps": 3}, progress=False).step_count == 3
+
+
 def test_time_series_types_survive_restart(tmp_path):
     d = tmp_path / "r"
     start(tg_params(time__max_steps=2), d, progress=False)
