@@ -86,3 +86,18 @@ def test_study_cli_errors(capsys, tmp_path):
     assert main(["study", "nope", "--out", str(tmp_path)]) == 2
     assert "unknown preset" in capsys.readouterr().err
     assert main(["study", "headway-fig1", "--jobs", "0", "--out", str(tmp_path)]) == 2
+
+
+def test_study_reuses_a_run_made_before_a_parameter_existed(done, tmp_path):
+    """A finished run whose params.toml predates a parameter (the key absent; the default keeps
+    the former behaviour) is reused, not refused."""
+    out, _ = done
+    src = out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1"
+    dst = tmp_path / "runs" / src.name
+    shutil.copytree(src, dst)
+    toml = (dst / "params.toml").read_text()
+    assert "shift_scale = 1.0\n" in toml
+    (dst / "params.toml").write_text(toml.replace("shift_scale = 1.0\n", ""))
+    msgs = []
+    assert study("headway-fig3", out=tmp_path, log=msgs.append, **ARGS) == 0
+    assert any("reused" in m for m in msgs) and not any("ran in" in m for m in msgs)
