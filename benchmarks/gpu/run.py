@@ -94,8 +94,8 @@ def checks() -> dict:
     with open(OUT / "checks.log", "w") as logf:
         r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-s", "-p", "no:cacheprovider",
                             # one process (the GPU is one device), not the suite's workers
-                            "-o", "addopts=-m 'not slow'", "tests/backends/cuda_checks.py"], cwd=ROOT, env=env, stdout=logf,
-                           stderr=subprocess.STDOUT, timeout=max(60.0, min(240.0, left() - 110)))
+                            "-o", "addopts=-m 'not slow'", "tests/backends/cuda_checks.py"],
+                           cwd=ROOT, env=env, stdout=logf, stderr=subprocess.STDOUT, timeout=max(60.0, min(240.0, left() - 110)))
     lines = (OUT / "checks.log").read_text().strip().splitlines()
     worst: dict = {}
     for row in (json.loads(x) for x in report.read_text().splitlines()) if report.exists() else ():

@@ -329,9 +329,7 @@ class RunDir:
                                  f"{sim.work.shape}")
         except (KeyError, ValueError, TypeError) as e:
             raise io.CheckpointError(f"checkpoint {path} is incomplete: {e}") from None
-        from .runconfig import resolve
-        changed = changed_keys(saved_params, sim.params, default=resolve(
-            {"case": sim.params["case"], "scheme": sim.params["scheme"]}))
+        changed = changed_keys(saved_params, sim.params)
         if changed:
             raise RunDirError(f"cannot restart: {changed[0]} in params.toml differs from the "
                               f"checkpoint {path.name} (only {OVERRIDABLE_TEXT} may change)")
@@ -361,19 +359,22 @@ def overridable(key: str) -> bool:
     return any(key == o or (o.endswith(".") and key.startswith(o)) for o in RESTART_OVERRIDABLE)
 
 
-def changed_keys(old: dict, new: dict, prefix: str = "",
-                 default: dict | None = None) -> list[str]:
+def changed_keys(old: dict, new: dict) -> list[str]:
     """Dotted keys whose values differ between two parameter dicts, except restart-overridable
-    ones.  ``default``: the defaults of ``new``'s case and scheme; a key that ``old`` lacks (a
-    checkpoint written before the parameter existed) and ``new`` has at its default is not a
-    change, since a parameter is added with the default that keeps the former behaviour."""
+    ones.  A key that ``old`` lacks (written before the parameter existed) and ``new`` has at
+    its default is not a change: a parameter is added with the default that keeps the former
+    behaviour."""
+    from .runconfig import resolve
+    return _changed(old, new, resolve({"case": new["case"], "scheme": new["scheme"]}), "")
+
+
+def _changed(old: dict, new: dict, default: dict, prefix: str) -> list[str]:
     out = []
-    default = default or {}
     for k in sorted(set(old) | set(new)):
         key = prefix + k
         a, b, d = old.get(k), new.get(k), default.get(k)
         if isinstance(a, dict) and isinstance(b, dict):
-            out += changed_keys(a, b, key + ".", d if isinstance(d, dict) else None)
+            out += _changed(a, b, d if isinstance(d, dict) else {}, key + ".")
         elif k not in old and k in default and b == d:
             continue
         elif a != b and not overridable(key):

@@ -85,8 +85,7 @@ def status(d: Path, params: dict) -> str:
     if not (d / "params.toml").exists():
         return "new"
     old = load_toml(d / "params.toml")
-    diff = changed_keys(old, params, default=resolve({"case": params["case"],
-                                                      "scheme": params["scheme"]}))
+    diff = changed_keys(old, params)
     if diff:
         raise StudyError(f"{d} exists with different parameters ({diff[0]}: "
                          f"{_get(old, diff[0])!r} there, {_get(params, diff[0])!r} asked); "

@@ -25,7 +25,8 @@ def state(dim):
 
 def constants(setup, params):
     return {"h": setup.h, "dx": setup.dx, "rho0": setup.rho0, "c0": setup.c0, "nu": setup.nu,
-            "U": setup.U * params.get("shift_scale", 1.0), "R_pst": params.get("R_pst", 0.0), "n_pst": params.get("n_pst", 4),
+            "U": setup.U * params.get("shift_scale", 1.0), "R_pst": params.get("R_pst", 0.0),
+            "n_pst": params.get("n_pst", 4),
             "C_S": params.get("C_S", 0.0), "C_delta": params.get("C_delta", 0.0),
             "delta": params.get("delta", 0.0), "C_s": params.get("C_s", 0.0),
             "C_I": params.get("C_I", 0.0)}

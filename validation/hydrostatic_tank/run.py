@@ -78,7 +78,8 @@ def run(scheme: str, H_dx: int, settle: int, shift_scale: float = 1.0) -> dict:
                header="y_over_H,p_over_rho0_g_H", comments="")
     s = np.array(speeds)
     label = scheme + (f" (shift_scale {shift_scale:g})" if over else "")
-    out = {"scheme": label, "name": scheme, "settle": settle, "tag": tag, "settle_wall": settle_wall,
+    out = {"scheme": label, "name": scheme, "shift_scale": shift_scale, "settle": settle,
+           "tag": tag, "settle_wall": settle_wall,
            "steps": sim.step_count, "t": sim.t, "u_end": s[-1, 1],
            "u_max": s[:, 1].max(), "t_umax": s[np.argmax(s[:, 1]), 0], "p_worst": err[fl].max(),
            "p_bulk": err[bulk].max(), "p_col": col_err, "res": row["E_residual"] / Qsum,
@@ -104,8 +105,8 @@ def main():
              "of the centre column; `bulk`: the worst particle 3 dx from the surface and walls; "
              "`worst`: the worst fluid particle anywhere (a bottom corner); residual: "
              "E_residual / sum |Q|; `settle`: steps of kinetic damping before t = 0 (0: the "
-             "lattice start), and their wall time; `shift_scale`: ql_delta_les's shifting speed as a "
-             "fraction of U = sqrt(g H) (1: the seed's law).", "",
+             "lattice start), and their wall time; `shift_scale`: ql_delta_les's shifting "
+             "speed as a fraction of U = sqrt(g H) (1: the seed's law).", "",
              "| scheme | settle (wall s) | steps | t (s) | max\\|u\\| end | max\\|u\\| over run (at t) "
              "| p column | p bulk | p worst | budget residual | wall s |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -120,8 +121,8 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    for k, r in enumerate(res):
-        k = a.scheme.index(r["name"]) + (len(a.scheme) if r["scheme"] != r["name"] else 0)
+    for r in res:
+        k = a.scheme.index(r["name"]) + (len(a.scheme) if r["shift_scale"] != 1.0 else 0)
         style = dict(ls="-" if r["settle"] else ":", color=f"C{k}")
         name = f"{r['scheme']}, " + (f"settled {r['settle']}" if r["settle"] else "lattice")
         p = np.loadtxt(DATA / f"profile_{r['tag']}.csv", delimiter=",", skiprows=1)
