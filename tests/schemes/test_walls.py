@@ -8,6 +8,7 @@ import pytest
 from lesph.cases import hydrostatic_tank
 from lesph.config import ConfigError
 from lesph.gather import GEOMETRY_FIELDS, POWER
+from lesph.kernels import kernel_norm, kernel_radius, wendland_c2_W
 from lesph.particles import FLUID, WALL
 from lesph.runconfig import resolve
 from lesph.schemes import SCHEMES
@@ -61,6 +62,39 @@ def test_wall_pass_gives_walls_the_hydrostatic_pressure_of_their_depth():
     assert np.all(f["p"][wall & ~reach] == 0.0)        # no fluid in reach: nothing to extrapolate
     # fluid values are the EOS's, untouched
     assert np.array_equal(f["p"][~wall], sim.setup.c0 ** 2 * (st.rho[~wall] - prm["rho0"]))
+
+
+def test_wall_velocities_in_the_moving_cavity_equal_a_direct_evaluation():
+    """In the cavity after 5 steps (the lid moving, the fluid in motion), each wall particle's
+    no-slip velocity u~_w = 2 u_w - ubar_f and continuity velocity u_div (u~_w along the axes on
+    which it lies beyond the interior, ubar_f along the others, 0 with no fluid in reach),
+    ubar_f = sum_f u_f W_wf / sum_f W_wf, equal a dense numpy evaluation to 1e-12; the lid's
+    u_div is not its prescribed speed (the check can tell the two apart)."""
+    sim = Simulation(resolve({"case": "lid_driven_cavity", "scheme": "delta_sph",
+                              "delta_sph": {"shifting": True}, "lid_driven_cavity": {"L_dx": 20}}))
+    sim.initialise()
+    for _ in range(5):
+        sim.step()
+    st, s = sim.state, sim.setup
+    f = sim.scheme.run("rhs", sim.scheme.stages, sim.scheme.default_terms(), st.x, st.u, st.rho,
+                       st.m, sim.nlist, st.kind)
+    wall, fl = st.kind == WALL, st.kind == FLUID
+    r = np.linalg.norm(st.x[:, wall][:, :, None] - st.x[:, fl][:, None, :], axis=0)
+    W = np.vectorize(lambda q: wendland_c2_W(q, s.h, kernel_norm(2, s.h)))(r) * (r < kernel_radius(s.h))
+    sW = W.sum(axis=1)
+    reach = sW > 0
+    ubar = np.where(reach, (W @ st.u[:, fl].T).T / np.where(reach, sW, 1.0), 0.0)
+    u_w = st.u[:, wall]
+    u_ns = np.where(reach, 2 * u_w - ubar, u_w)
+    lo, hi = np.array(s.interior[0])[:, None], np.array(s.interior[1])[:, None]
+    xw = st.x[:, wall]
+    beyond = (xw < lo) | (xw > hi)
+    np.testing.assert_allclose(f["u"][:, wall], u_ns, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(f["u_div"][:, wall], np.where(beyond, u_ns, ubar), rtol=0,
+                               atol=1e-12)
+    lid = wall & (st.u[0] > 0)
+    assert np.abs(f["u_div"][0, lid] - 1.0).min() > 0.1 and reach.sum() > 200
+    np.testing.assert_array_equal(f["u_div"][:, fl], st.u[:, fl])
 
 
 @pytest.mark.parametrize("scheme", ALL)

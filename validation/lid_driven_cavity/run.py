@@ -124,6 +124,14 @@ def from_run(run_dir: Path) -> None:
     write(f"{tag_of(params)}_Re{int(cp['Re'])}_{cp['L_dx']}", rows, e)
 
 
+# runs made before the walls' tangential velocity in the continuity term became the fluid's
+# Shepard mean (it was the prescribed one, the lid's U; docs/physics.md §11.1): marked in the
+# table until they are run again
+PRESCRIBED_TANGENTIAL = {"delta_sph+shifting_Re100_50", "delta_sph+shifting_Re100_200",
+                         "ql_delta_les_Re100_50", "ql_delta_les_Re100_100",
+                         "ql_delta_les_Re1000_50", "ql_delta_les_Re1000_100"}
+
+
 def table() -> None:
     import matplotlib
     matplotlib.use("Agg")
@@ -137,9 +145,11 @@ def table() -> None:
              "the run; `change` is the largest change of the four numbers over the last 5 L/U "
              "(how steady the flow is).  Wall time on this 2-core machine, shared with other "
              "jobs.  `delta_sph+shifting`: delta_sph with `delta_sph.shifting = true` "
-             "(docs/physics.md §4.1); without it delta_sph blows up at tU/L = 1.1 (L/dx = 40, "
-             "Re = 100).  delta_sph at Re = 1000 blows up in the lid's start with or without "
-             "shifting (docs/physics.md §11.5).", "",
+             "(docs/physics.md §4.1); without it delta_sph loses a particle into the lid at "
+             "Re = 1000 (L/dx = 100, tU/L = 0.53).  Rows marked † were run with the walls' "
+             "prescribed tangential velocity in the continuity term, the model before the "
+             "fluid's Shepard mean replaced it (docs/physics.md §11.1, §11.5); they are to be "
+             "run again.", "",
              "| scheme | Re | L/dx | tU/L | u RMS | u max | v RMS | v max | change (last 5 L/U) "
              "| steps | wall s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     Res = sorted({int(r.split("_Re")[1].split("_")[0]) for r in runs})
@@ -152,7 +162,8 @@ def table() -> None:
         last = d[-1]
         old = d[max(0, len(d) - 6)]
         change = np.abs(last[2:6] - old[2:6]).max()
-        lines.append(f"| {scheme} | {Re} | {res} | {last[0]:.0f} | {last[2]:.4f} | {last[3]:.4f} "
+        mark = " †" if r in PRESCRIBED_TANGENTIAL else ""
+        lines.append(f"| {scheme}{mark} | {Re} | {res} | {last[0]:.0f} | {last[2]:.4f} | {last[3]:.4f} "
                      f"| {last[4]:.4f} | {last[5]:.4f} | {change:.4f} | {int(last[1])} | "
                      f"{last[6]:.0f} |")
         p = np.loadtxt(DATA / f"profiles_{r}.csv", delimiter=",", skiprows=1)

@@ -10,7 +10,8 @@ ordinary passes:
 1. ``wall_state`` (after ``eos``, replaces u, rho, p, V, u_div): on each wall particle, the
    pressure and the no-slip velocity extrapolated from its fluid neighbours (Adami, Hu & Adams
    2012; :mod:`lesph.physics.walls`), the density and volume of that pressure, and the
-   velocity the continuity term sees (mirrored normal, prescribed tangential components); fluid
+   velocity the continuity term sees (mirrored normal components, the fluid's mean
+   tangential ones); fluid
    values are copied.  Every later pass (gradients, renormalisation, ||D||, the LES viscosities, density
    diffusion, pressure and viscous terms) then sees the wall's values at fluid-wall pairs.
 2. ``wall_still`` (after the pass that computes the shifting velocity du, replaces du and
@@ -106,7 +107,7 @@ def wall_state_body(DIM, FREE_SLIP=False):
                 beyond = P.x[a, i] < P.interior_lo[a] or P.x[a, i] > P.interior_hi[a]
                 O.u[a, i] = wall_free_slip_velocity_i(suW[a], sW) if FREE_SLIP and not beyond \
                     else u_ns
-                O.u_div[a, i] = wall_divergence_velocity_i(P.u[a, i], u_ns, beyond)
+                O.u_div[a, i] = wall_divergence_velocity_i(u_ns, suW[a], sW, beyond)
         else:
             O.p[i] = P.p[i]
             O.rho[i] = P.rho[i]
@@ -195,7 +196,7 @@ def complete(stages, rates, free_surface: bool = False
     out = [stages[0], WALL_STATE]
     for p in stages[1:]:
         # a gather that takes the kinds tells fluid from wall neighbours, and takes their
-        # prescribed velocity u_div in the continuity term (the rates passes); kind is
+        # velocity u_div in the continuity term (the rates passes); kind is
         # static, so the halo has it without a refresh
         reads = p.reads + tuple(f for f in ("kind", "u_div")
                                 if f in p.In._fields and f not in p.reads)
