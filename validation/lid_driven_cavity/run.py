@@ -22,7 +22,8 @@ nu^delta limit at the lid's corners is about 4 times below the acoustic one, so 
 about 8 times as long.  The Lagrangian schemes lose particles at the lid's corners
 (docs/physics.md §11.5); ``--scheme delta_sph+shifting`` is delta_sph with its particle
 shifting on (``delta_sph.shifting = true``, docs/physics.md §4.1), whose acoustic step at
-L/dx = 100 is a quarter of ql_delta_les's (7 340 steps to tU/L = 20).
+L/dx = 100 is a quarter of ql_delta_les's (7 340 steps to tU/L = 20; at Re = 1000, to
+tU/L = 30, 11 010 steps, about an hour on one shared thread).
 """
 
 from __future__ import annotations
@@ -72,19 +73,29 @@ def run(scheme: str, Re: float, res: int, t_end: float) -> None:
             fl = st.kind == 0
             e = cav.ghia_errors(cp, st.x[:, fl], st.u[:, fl], (st.m / st.rho)[fl], sim.setup.h)
             rows.append((sim.t / T, sim.step_count, e["rms_u"], e["max_u"], e["rms_v"],
-                         e["max_v"], time.perf_counter() - t0))
+                         e["max_v"], time.perf_counter() - t0,
+                         depth_outside(st.x[:, fl], cp, sim.setup.dx)))
             print(f"{tag}: tU/L = {sim.t / T:5.1f}, step {sim.step_count}, u rms/max "
                   f"{e['rms_u']:.4f}/{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/"
-                  f"{e['max_v']:.4f}, {rows[-1][-1]:.0f} s ({sim.dt_limit})", flush=True)
+                  f"{e['max_v']:.4f}, {rows[-1][6]:.0f} s, outside {rows[-1][7]:.2f} dx "
+                  f"({sim.dt_limit})", flush=True)
             # written at every L/U, so a run stopped early keeps what it measured
             write(tag, rows, e)
+
+
+def depth_outside(x, params: dict, dx: float) -> float:
+    """The deepest a fluid particle lies outside the cavity [0, L]^2, in units of dx (0 when
+    every particle is inside; more than 1/2: it has crossed a wall's face by more than half a
+    spacing)."""
+    L = params["L"]
+    return float(np.maximum(np.maximum(-x, x - L), 0.0).max() / dx)
 
 
 def write(tag: str, rows: list, e: dict) -> None:
     """data/<tag>.csv (the history) and data/profiles_<tag>.csv (the last centrelines)."""
     DATA.mkdir(exist_ok=True)
     np.savetxt(DATA / f"{tag}.csv", np.array(rows), delimiter=",",
-               header="tU_L,step,rms_u,max_u,rms_v,max_v,wall_s", comments="")
+               header="tU_L,step,rms_u,max_u,rms_v,max_v,wall_s,depth_dx", comments="")
     np.savetxt(DATA / f"profiles_{tag}.csv", np.vstack([e["u"], e["v"]]).T,
                delimiter=",", header="u_over_U_at_ghia_y,v_over_U_at_ghia_x", comments="")
 
@@ -116,7 +127,8 @@ def from_run(run_dir: Path) -> None:
         fl = d["kind"] == 0
         e = cav.ghia_errors(cp, x[:2, fl], d["velocity"][:2, fl], d["V"][fl], h)
         k = min(np.searchsorted(ts[:, 0], t * (1 - 1e-12)), len(ts) - 1)  # the row at t or after
-        rows.append((t / T, ts[k, 1], e["rms_u"], e["max_u"], e["rms_v"], e["max_v"], ts[k, 2]))
+        rows.append((t / T, ts[k, 1], e["rms_u"], e["max_u"], e["rms_v"], e["max_v"], ts[k, 2],
+                     depth_outside(x[:2, fl], cp, cp["L"] / cp["L_dx"])))
         print(f"{run_dir.name}: tU/L = {t / T:5.1f}, u rms/max {e['rms_u']:.4f}/"
               f"{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/{e['max_v']:.4f}")
     if e is None:
@@ -127,7 +139,7 @@ def from_run(run_dir: Path) -> None:
 # runs made before the walls' tangential velocity in the continuity term became the fluid's
 # Shepard mean (it was the prescribed one, the lid's U; docs/physics.md §11.1): marked in the
 # table until they are run again
-PRESCRIBED_TANGENTIAL = {"delta_sph+shifting_Re100_50", "delta_sph+shifting_Re100_200",
+PRESCRIBED_TANGENTIAL = {"delta_sph+shifting_Re100_200",
                          "ql_delta_les_Re100_50", "ql_delta_les_Re100_100",
                          "ql_delta_les_Re1000_50", "ql_delta_les_Re1000_100"}
 
@@ -143,7 +155,8 @@ def table() -> None:
              "then `--table` (L/dx = 200: `--from-run RUN_DIR`, see the script).  Deviations from Ghia's Tables I (u on x = L/2) and II (v on "
              "y = L/2) at their 15 interior points, in units of the lid speed U, at the end of "
              "the run; `change` is the largest change of the four numbers over the last 5 L/U "
-             "(how steady the flow is).  Wall time on this 2-core machine, shared with other "
+             "(how steady the flow is); `outside`: the deepest any fluid particle lay outside the "
+             "cavity, in units of dx, at the snapshots (every L/U).  Wall time on this 2-core machine, shared with other "
              "jobs.  `delta_sph+shifting`: delta_sph with `delta_sph.shifting = true` "
              "(docs/physics.md §4.1); without it delta_sph loses a particle into the lid at "
              "Re = 1000 (L/dx = 100, tU/L = 0.53).  Rows marked † were run with the walls' "
@@ -151,7 +164,7 @@ def table() -> None:
              "fluid's Shepard mean replaced it (docs/physics.md §11.1, §11.5); they are to be "
              "run again.", "",
              "| scheme | Re | L/dx | tU/L | u RMS | u max | v RMS | v max | change (last 5 L/U) "
-             "| steps | wall s |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| steps | wall s | outside (dx) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     Res = sorted({int(r.split("_Re")[1].split("_")[0]) for r in runs})
     fig, axes = plt.subplots(1, max(1, len(Res)), figsize=(5 * max(1, len(Res)), 4.5),
                              squeeze=False)
@@ -163,9 +176,11 @@ def table() -> None:
         old = d[max(0, len(d) - 6)]
         change = np.abs(last[2:6] - old[2:6]).max()
         mark = " †" if r in PRESCRIBED_TANGENTIAL else ""
+        # the deepest excursion over the run (runs before this column: not recorded)
+        depth = f"{d[:, 7].max():.2f}" if d.shape[1] > 7 else "—"
         lines.append(f"| {scheme}{mark} | {Re} | {res} | {last[0]:.0f} | {last[2]:.4f} | {last[3]:.4f} "
                      f"| {last[4]:.4f} | {last[5]:.4f} | {change:.4f} | {int(last[1])} | "
-                     f"{last[6]:.0f} |")
+                     f"{last[6]:.0f} | {depth} |")
         p = np.loadtxt(DATA / f"profiles_{r}.csv", delimiter=",", skiprows=1)
         ax = axes[0, Res.index(Re)]
         ax.plot(p[:, 0], cav.GHIA_Y[1:-1], ".-", label=f"u(y), {scheme}, L/dx = {res}")
