@@ -80,7 +80,8 @@ def test_wall_velocities_in_the_moving_cavity_equal_a_direct_evaluation():
                        st.m, sim.nlist, st.kind)
     wall, fl = st.kind == WALL, st.kind == FLUID
     r = np.linalg.norm(st.x[:, wall][:, :, None] - st.x[:, fl][:, None, :], axis=0)
-    W = np.vectorize(lambda q: wendland_c2_W(q, s.h, kernel_norm(2, s.h)))(r) * (r < kernel_radius(s.h))
+    norm = kernel_norm(2, s.h)
+    W = np.vectorize(lambda q: wendland_c2_W(q, s.h, norm))(r) * (r < kernel_radius(s.h))
     sW = W.sum(axis=1)
     reach = sW > 0
     ubar = np.where(reach, (W @ st.u[:, fl].T).T / np.where(reach, sW, 1.0), 0.0)

@@ -38,21 +38,17 @@ def wall_noslip_velocity_i(u_w, sum_uW, sum_W):
 
 
 @physics
-def wall_divergence_velocity_i(u_noslip, sum_uW, sum_W, beyond):
+def wall_divergence_velocity_i(u_noslip, u_mean, beyond):
     """One component of the velocity a wall particle has in the continuity term
     [docs/physics.md §11.1]: the no-slip mirror u~_w along an axis on which the particle lies
     beyond a wall face (``beyond``: the normal components, so a fluid particle that approaches
     the wall sees the mirrored approach, is compressed and pushed back), the fluid's Shepard
-    mean sum_f u_f W_wf / sum_f W_wf along the others (the tangential ones: a wall sliding in
-    its own plane moves no fluid volume, and the fluid's own tangential velocity continued into
-    the wall adds no divergence; the prescribed lid speed U, which jumps to 0 at the lid's
-    corners, would expand the upstream corner and its mirror 2U - u_f would empty both).  0
-    along the tangential axes with no fluid in reach.  Units: m/s."""
-    if beyond:
-        return u_noslip
-    if sum_W > 0.0:
-        return sum_uW / sum_W
-    return 0.0
+    mean ``u_mean`` (:func:`wall_free_slip_velocity_i`) along the others (the tangential ones:
+    a wall sliding in its own plane moves no fluid volume, and the fluid's own tangential
+    velocity continued into the wall adds no divergence; the prescribed lid speed U, which
+    jumps to 0 at the lid's corners, would expand the upstream corner and its mirror 2U - u_f
+    would empty both).  Units: m/s."""
+    return u_noslip if beyond else u_mean
 
 
 @physics
