@@ -5,15 +5,19 @@ Usage (from the repository root, after `pip install -e .`):
     python validation/lid_driven_cavity/run.py --scheme delta_sph+shifting --Re 100 --res 100
     python validation/lid_driven_cavity/run.py --table        # results.md and cavity.png from data/
 
-A run too long for one sitting (L/dx = 200) runs as `lesph run lid_driven_cavity --set
+On a GPU (`--backend cuda`, with `--budget-s` for a call of bounded length and `--data DIR`
+for its output): `bash validation/lid_driven_cavity/gpu.sh` runs the L/dx = 200 set; copy its
+data/ files here and make the table with `--table`.
+
+A CPU run too long for one sitting (L/dx = 200) runs as `lesph run lid_driven_cavity --set
 scheme=S --set lid_driven_cavity.L_dx=200 --set lid_driven_cavity.Re=RE --out RUN_DIR` (and
 `--set delta_sph.shifting=true` for delta_sph), which
 `lesph run --restart RUN_DIR` continues bitwise after a stop; `--from-run RUN_DIR` then reads
 its snapshots (one per L/U) into the same data/ files.
 
-Each run goes to tU/L = --t-end (20 by default) and records, every 1 L/U, the RMS and maximum
-deviation (in units of U) of u on x = L/2 and v on y = L/2 from Ghia's table at its 15 interior
-points (Shepard interpolation of the fluid particles with the SPH kernel:
+Each run goes to tU/L = --t-end (by default 20 at Re = 100, 30 otherwise) and records, every
+1 L/U, the RMS and maximum deviation (in units of U) of u on x = L/2 and v on y = L/2 from
+Ghia's table at its 15 interior points (Shepard interpolation of the fluid particles with the SPH kernel:
 lesph.cases.lid_driven_cavity.centreline), so the table shows how steady the flow is.  Writes
 data/<scheme>_Re<Re>_<res>.csv (history), data/profiles_<scheme>_Re<Re>_<res>.csv (final
 centreline values), results.md and cavity.png next to this script.  Measured wall time on 2
@@ -29,8 +33,9 @@ tU/L = 30, 11 010 steps, about an hour on one shared thread).
 from __future__ import annotations
 
 import argparse
-import xml.etree.ElementTree as ET
+import math
 import time
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -52,35 +57,53 @@ def tag_of(params: dict) -> str:
     return "+".join([name] + [f for f in ("shifting",) if params[name].get(f) is True])
 
 
-def run(scheme: str, Re: float, res: int, t_end: float) -> None:
+def run(scheme: str, Re: float, res: int, t_end: float, backend: str = "cpu",
+        deadline: float = math.inf, data: Path = DATA) -> bool:
+    """One run to tU/L = t_end on ``backend``, its history written to ``data`` at every L/U;
+    stopped at the first step that ends after ``deadline`` (time.perf_counter()), keeping the
+    history to the last whole L/U.  Returns True if it reached t_end."""
     from lesph.cases import lid_driven_cavity as cav
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
     params = resolve({"case": "lid_driven_cavity", **scheme_params(scheme),
                       "lid_driven_cavity": {"Re": Re, "L_dx": res}, "time": {"t_end": t_end},
-                      "output": {"snapshot_every": 1.0}})
+                      "numerics": {"backend": backend}, "output": {"snapshot_every": 1.0}})
+    tag = f"{tag_of(params)}_Re{int(Re)}_{res}"
+    if time.perf_counter() > deadline:
+        print(f"{tag}: not started, out of time", flush=True)
+        return False
     cp = params["lid_driven_cavity"]
     T = cp["L"] / cp["U"]
     sim = Simulation(params)
     sim.initialise()
+    be = sim.backend
     rows, t0 = [], time.perf_counter()
-    tag = f"{tag_of(params)}_Re{int(Re)}_{res}"
     while sim.t < t_end * T * (1 - 1e-12):
+        if time.perf_counter() > deadline:
+            print(f"{tag}: out of time at tU/L = {sim.t / T:.2f}, step {sim.step_count}; "
+                  f"the history ends at the last whole L/U", flush=True)
+            return False
         sim.step()
         if sim.snapshots.next <= sim.t * (1 + 1e-12):       # landed on a whole tU/L
             sim.snapshots.advance(sim.t)
             st = sim.state
-            fl = st.kind == 0
-            e = cav.ghia_errors(cp, st.x[:, fl], st.u[:, fl], (st.m / st.rho)[fl], sim.setup.h)
+            # host copies (the backend's device arrays on the GPU)
+            x, u, kind = be.to_host(st.x), be.to_host(st.u), be.to_host(st.kind)
+            V = be.to_host(st.m) / be.to_host(st.rho)
+            fl = kind == 0
+            e = cav.ghia_errors(cp, x[:, fl], u[:, fl], V[fl], sim.setup.h)
             rows.append((sim.t / T, sim.step_count, e["rms_u"], e["max_u"], e["rms_v"],
                          e["max_v"], time.perf_counter() - t0,
-                         depth_outside(st.x[:, fl], cp, sim.setup.dx)))
+                         depth_outside(x[:, fl], cp, sim.setup.dx)))
             print(f"{tag}: tU/L = {sim.t / T:5.1f}, step {sim.step_count}, u rms/max "
                   f"{e['rms_u']:.4f}/{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/"
                   f"{e['max_v']:.4f}, {rows[-1][6]:.0f} s, outside {rows[-1][7]:.2f} dx "
                   f"({sim.dt_limit})", flush=True)
             # written at every L/U, so a run stopped early keeps what it measured
-            write(tag, rows, e)
+            write(tag, rows, e, data)
+            if len(rows) == 1:
+                write_where(data, tag, be)
+    return True
 
 
 def depth_outside(x, params: dict, dx: float) -> float:
@@ -91,13 +114,26 @@ def depth_outside(x, params: dict, dx: float) -> float:
     return float(np.maximum(np.maximum(-x, x - L), 0.0).max() / dx)
 
 
-def write(tag: str, rows: list, e: dict) -> None:
+def write(tag: str, rows: list, e: dict, data: Path = DATA) -> None:
     """data/<tag>.csv (the history) and data/profiles_<tag>.csv (the last centrelines)."""
-    DATA.mkdir(exist_ok=True)
-    np.savetxt(DATA / f"{tag}.csv", np.array(rows), delimiter=",",
+    data.mkdir(parents=True, exist_ok=True)
+    np.savetxt(data / f"{tag}.csv", np.array(rows), delimiter=",",
                header="tU_L,step,rms_u,max_u,rms_v,max_v,wall_s,depth_dx", comments="")
-    np.savetxt(DATA / f"profiles_{tag}.csv", np.vstack([e["u"], e["v"]]).T,
+    np.savetxt(data / f"profiles_{tag}.csv", np.vstack([e["u"], e["v"]]).T,
                delimiter=",", header="u_over_U_at_ghia_y,v_over_U_at_ghia_x", comments="")
+
+
+def write_where(data: Path, tag: str, backend) -> None:
+    """data/where_<tag>.txt: the machine a run's wall time was measured on (a GPU's name; for
+    the CPU, the thread count), which the table prints beside it.  No file: this 2-core
+    machine, one thread (the runs before this file)."""
+    if backend.name == "cuda":
+        from lesph.backends import cuda
+        where = cuda.device_status()[1]
+    else:
+        where = f"CPU, {backend.threads} thread{'s' if backend.threads > 1 else ''}"
+    data.mkdir(parents=True, exist_ok=True)
+    (data / f"where_{tag}.txt").write_text(where + "\n")
 
 
 def from_run(run_dir: Path) -> None:
@@ -152,12 +188,14 @@ def table() -> None:
     runs = sorted(p.stem for p in DATA.glob("*_Re*_*.csv") if not p.stem.startswith("profiles"))
     lines = ["# Lid-driven cavity against Ghia, Ghia & Shin 1982", "",
              "Command: `python validation/lid_driven_cavity/run.py --scheme S --Re RE --res N`, "
-             "then `--table` (L/dx = 200: `--from-run RUN_DIR`, see the script).  Deviations from Ghia's Tables I (u on x = L/2) and II (v on "
-             "y = L/2) at their 15 interior points, in units of the lid speed U, at the end of "
-             "the run; `change` is the largest change of the four numbers over the last 5 L/U "
-             "(how steady the flow is); `outside`: the deepest any fluid particle lay outside the "
-             "cavity, in units of dx, at the snapshots (every L/U).  Wall time on this 2-core machine, shared with other "
-             "jobs.  `delta_sph+shifting`: delta_sph with `delta_sph.shifting = true` "
+             "then `--table` (L/dx = 200: `--from-run RUN_DIR`, or on a GPU `gpu.sh`; see the "
+             "script).  Deviations from Ghia's Tables I (u on x = L/2) and II (v on y = L/2) at "
+             "their 15 interior points, in units of the lid speed U, at the end of the run; "
+             "`change` is the largest change of the four numbers over the last 5 L/U (how steady "
+             "the flow is); `outside`: the deepest any fluid particle lay outside the cavity, in "
+             "units of dx, at the snapshots (every L/U).  Wall time: one thread of this 2-core "
+             "machine, shared with other jobs, unless a device is named beside it.  "
+             "`delta_sph+shifting`: delta_sph with `delta_sph.shifting = true` "
              "(docs/physics.md §4.1); without it delta_sph loses a particle into the lid at "
              "Re = 1000 (L/dx = 100, tU/L = 0.53).  Rows marked † were run with the walls' "
              "prescribed tangential velocity in the continuity term, the model before the "
@@ -178,9 +216,12 @@ def table() -> None:
         mark = " †" if r in PRESCRIBED_TANGENTIAL else ""
         # the deepest excursion over the run (runs before this column: not recorded)
         depth = f"{d[:, 7].max():.2f}" if d.shape[1] > 7 else "—"
+        wf = DATA / f"where_{r}.txt"
+        where = wf.read_text().strip() if wf.exists() else "CPU, 1 thread"
+        wall = f"{last[6]:.0f}" + ("" if where == "CPU, 1 thread" else f" ({where})")
         lines.append(f"| {scheme}{mark} | {Re} | {res} | {last[0]:.0f} | {last[2]:.4f} | {last[3]:.4f} "
                      f"| {last[4]:.4f} | {last[5]:.4f} | {change:.4f} | {int(last[1])} | "
-                     f"{last[6]:.0f} | {depth} |")
+                     f"{wall} | {depth} |")
         p = np.loadtxt(DATA / f"profiles_{r}.csv", delimiter=",", skiprows=1)
         ax = axes[0, Res.index(Re)]
         ax.plot(p[:, 0], cav.GHIA_Y[1:-1], ".-", label=f"u(y), {scheme}, L/dx = {res}")
@@ -204,20 +245,35 @@ def main():
                          "(delta_sph+shifting)")
     ap.add_argument("--Re", type=float, nargs="+", default=[100.0])
     ap.add_argument("--res", type=int, nargs="+", default=[100])
-    ap.add_argument("--t-end", type=float, default=20.0)
+    ap.add_argument("--t-end", type=float,
+                    help="tU/L at the end (default: 20 for Re = 100, 30 otherwise)")
     ap.add_argument("--table", action="store_true")
     ap.add_argument("--from-run", type=Path, nargs="+", metavar="RUN_DIR",
                     help="the history of `lesph run lid_driven_cavity` run directories")
+    ap.add_argument("--backend", default="cpu", choices=("cpu", "cuda"))
+    ap.add_argument("--budget-s", type=float, default=math.inf,
+                    help="wall seconds for all the runs of this command (a GPU call): a run "
+                         "still going then stops, its history to the last whole L/U kept")
+    ap.add_argument("--data", type=Path, default=DATA,
+                    help=f"where the runs' histories go (default {DATA}; the table reads there)")
     a = ap.parse_args()
+    deadline = time.perf_counter() + a.budget_s
     if a.from_run:
         for d in a.from_run:
             from_run(d)
     elif not a.table:
+        if a.backend == "cuda":
+            from lesph.backends import cuda
+            ok, why = cuda.device_status()
+            if not ok:
+                raise SystemExit(f"run.py: error: --backend cuda cannot run here: {why}")
         for s in a.scheme:
             for Re in a.Re:
                 for r in a.res:
-                    run(s, Re, r, a.t_end)
-    table()
+                    t_end = a.t_end or (20.0 if Re == 100 else 30.0)
+                    run(s, Re, r, t_end, a.backend, deadline, a.data)
+    if a.data == DATA:
+        table()
 
 
 if __name__ == "__main__":
