@@ -100,7 +100,7 @@ def wrap_body(DIM):
     """Pointwise body: x_i wrapped into the box on its periodic axes, in place
     (inputs x, lo, length, per; output x)."""
 
-    @body(f"DIM={DIM}", stage="domain.wrap", fastmath=False)
+    @body(f"DIM={DIM}", stage="domain.wrap")
     def wrap(i, P, O):
         for a in range(DIM):
             if P.per[a]:

@@ -52,8 +52,16 @@ class Body:
     ``key`` identifies the specialisation (module, factory and compile-time options) for the
     compiled-kernel caches; ``stage`` names it in timings (e.g. ``"les.closures"``).
     ``fastmath``: whether the backend may reassociate and contract (fused multiply-add) the
-    body's arithmetic.  True for the physics; False for the updates of the integrated state
-    (the Runge-Kutta stages, the periodic wrap, the skin check), which round exactly as written.
+    body's arithmetic.  True only for bodies whose innermost loop is a loop over neighbours or
+    cells (the pair gathers, the neighbour build, the MLS nodes): there the CPU vectorises that
+    loop, whose shape is fixed by particle i's own neighbours.  False for every pointwise body
+    (the EOS, the wall passes, the diagnostics' per-particle terms) and the updates of the
+    integrated state (the Runge-Kutta stages, the periodic wrap, the skin check): in a pointwise
+    body the innermost loop is the launcher's loop over i itself, which LLVM vectorises, and
+    under fast-math its vector body and its scalar remainder may round the same formula
+    differently, so that particle i's value would depend on where i falls in a thread's chunk
+    or a rank's block (measured: m e(rho) of the energy sums, in the last n mod 4 particles).
+    Compiled as written, both round alike.
     """
 
     __slots__ = ("py_func", "key", "stage", "fastmath")
@@ -73,7 +81,7 @@ class Body:
 REGISTRY: dict[str, Body] = {}
 
 
-def body(spec: str = "", stage: str | None = None, fastmath: bool = True):
+def body(spec: str = "", stage: str | None = None, fastmath: bool = False):
     """Decorator: make ``f(i, P, O)`` a :class:`Body`.  ``spec`` names the factory's
     compile-time options (e.g. ``"DIM=2"``); ``stage`` the timing label (default: module and
     function name); ``fastmath`` as for :class:`Body`."""
@@ -152,4 +160,4 @@ def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool
         finish(i, c, acc, P, O)
 
     gather.__qualname__ = f"pair_gather[{stage}]"
-    return body(spec, stage)(gather)
+    return body(spec, stage, fastmath=True)(gather)

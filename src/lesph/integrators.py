@@ -22,7 +22,7 @@ UpdateOut = namedtuple("UpdateOut", "y")
 def update_body():
     """y[q] = y0[q] + a k[q] over flat arrays (y may be y0: the in-place y += a k)."""
 
-    @body(stage="integrators.update", fastmath=False)
+    @body(stage="integrators.update")
     def update(q, P, O):
         O.y[q] = P.y0[q] + P.a * P.k[q]
 

@@ -70,7 +70,7 @@ def mls_body(DIM):
             return (lo[0] + (g % Ng) * length[0] / Ng, lo[1] + ((g // Ng) % Ng) * length[1] / Ng,
                     lo[2] + (g // (Ng * Ng)) * length[2] / Ng)
 
-    @body(f"DIM={DIM}", stage="mls.node")
+    @body(f"DIM={DIM}", stage="mls.node", fastmath=True)
     def node(g, P, O):
         gi = int64(g)       # a launcher may hand an unsigned index: node arithmetic in int64
         Ng = P.Ng

@@ -88,7 +88,7 @@ def build_body(DIM):
     v = vector_ops(DIM)
     load, tup, disp, dot = v.load, v.tup, v.disp, v.dot
 
-    @body(f"DIM={DIM}", stage="neighbours.build")
+    @body(f"DIM={DIM}", stage="neighbours.build", fastmath=True)
     def build(i, P, O):
         x, order, cell_start, coords, nbr = P.x, P.order, P.cell_start, P.coords, O.nbr
         length, per, nc = tup(P.length), tup(P.per), tup(P.nc)
@@ -128,7 +128,7 @@ def build_body(DIM):
 def displacement_body(DIM):
     """d2[i] = |x_i - x0_i|^2 with the minimum image: how far particle i moved since x0."""
 
-    @body(f"DIM={DIM}", stage="neighbours.displacement", fastmath=False)
+    @body(f"DIM={DIM}", stage="neighbours.displacement")
     def displacement(i, P, O):
         d2 = 0.0
         for a in range(DIM):

@@ -87,3 +87,36 @@ def test_threads_and_unknown_backend():
     assert numba.get_num_threads() == numba.config.NUMBA_NUM_THREADS
     with pytest.raises(ValueError, match="unknown backend 'opencl'; available: cpu, cuda"):
         make("opencl")
+
+
+@pytest.mark.parametrize("threads", [1, 2])
+def test_pointwise_values_do_not_depend_on_the_launch_length(threads):
+    """A pointwise body gives particle i the same bits whatever the number of particles launched
+    and however the loop is split between threads: the launcher's loop over i, vectorised by
+    LLVM, has a scalar remainder, which must round m e(rho) (the energy sums' log and division)
+    as the vector body does (under fast-math it did not: the last n mod 4 values differed,
+    lesph.gather.Body).  Reference: each particle launched alone."""
+    from lesph.backends.cpu import launcher
+    from lesph.diagnostics import SumsIn, SumsOut, sums_body
+    be = make("cpu", threads)
+    rng = np.random.default_rng(3)
+    N = 803
+    u = rng.standard_normal((2, N))
+    rho = 1.0 + 1e-3 * rng.standard_normal(N)
+    m = 1.0 + 0.1 * rng.random(N)
+    kind = np.zeros(N, dtype=np.int64)
+    run = launcher(sums_body(2))
+
+    def sums(lo, n):
+        o = SumsOut(np.empty(n), np.empty(n), np.empty((2, n)), np.empty(n), np.empty(n))
+        run(n, SumsIn(u[:, lo:lo + n].copy(), rho[lo:lo + n].copy(), m[lo:lo + n].copy(),
+                      kind[lo:lo + n].copy(), 1.0, 10.0), o)
+        return o
+
+    alone = [sums(i, 1) for i in range(N)]
+    for lo, n in ((0, N), (0, N - 1), (0, N - 2), (1, N - 1), (5, 400)):
+        o = sums(lo, n)
+        for f in ("ek", "ec", "u_norm", "mu_abs"):
+            want = np.array([getattr(alone[lo + k], f)[0] for k in range(n)])
+            assert getattr(o, f).tobytes() == want.tobytes(), (threads, lo, n, f)
+    be.set_threads(0)
