@@ -175,7 +175,7 @@ def from_run(run_dir: Path) -> None:
 # runs made before the walls' tangential velocity in the continuity term became the fluid's
 # Shepard mean (it was the prescribed one, the lid's U; docs/physics.md §11.1): marked in the
 # table until they are run again
-PRESCRIBED_TANGENTIAL = {"delta_sph+shifting_Re100_200", "ql_delta_les_Re100_100",
+PRESCRIBED_TANGENTIAL = {"delta_sph+shifting_Re100_200",
                          "ql_delta_les_Re1000_100"}
 
 
