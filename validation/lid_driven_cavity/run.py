@@ -123,15 +123,17 @@ def write(tag: str, rows: list, e: dict, data: Path = DATA) -> None:
                delimiter=",", header="u_over_U_at_ghia_y,v_over_U_at_ghia_x", comments="")
 
 
+# where the runs without a where_<tag>.txt (those before it) were timed
+ONE_THREAD = "CPU, 1 thread"
+
+
 def write_where(data: Path, tag: str, backend) -> None:
     """data/where_<tag>.txt: the machine a run's wall time was measured on (a GPU's name; for
     the CPU, the thread count), which the table prints beside it.  No file: this 2-core
-    machine, one thread (the runs before this file)."""
-    if backend.name == "cuda":
-        from lesph.backends import cuda
-        where = cuda.device_status()[1]
-    else:
-        where = f"CPU, {backend.threads} thread{'s' if backend.threads > 1 else ''}"
+    machine, one thread (:data:`ONE_THREAD`)."""
+    from lesph.backends import require
+    where = require(backend.name) or \
+        f"CPU, {backend.threads} thread{'s' if backend.threads > 1 else ''}"
     data.mkdir(parents=True, exist_ok=True)
     (data / f"where_{tag}.txt").write_text(where + "\n")
 
@@ -216,8 +218,8 @@ def table() -> None:
         # the deepest excursion over the run (runs before this column: not recorded)
         depth = f"{d[:, 7].max():.2f}" if d.shape[1] > 7 else "—"
         wf = DATA / f"where_{r}.txt"
-        where = wf.read_text().strip() if wf.exists() else "CPU, 1 thread"
-        wall = f"{last[6]:.0f}" + ("" if where == "CPU, 1 thread" else f" ({where})")
+        where = wf.read_text().strip() if wf.exists() else ONE_THREAD
+        wall = f"{last[6]:.0f}" + ("" if where == ONE_THREAD else f" ({where})")
         lines.append(f"| {scheme}{mark} | {Re} | {res} | {last[0]:.0f} | {last[2]:.4f} | {last[3]:.4f} "
                      f"| {last[4]:.4f} | {last[5]:.4f} | {change:.4f} | {int(last[1])} | "
                      f"{wall} | {depth} |")
@@ -261,15 +263,15 @@ def main():
         for d in a.from_run:
             from_run(d)
     elif not a.table:
-        if a.backend == "cuda":
-            from lesph.backends import cuda
-            ok, why = cuda.device_status()
-            if not ok:
-                raise SystemExit(f"run.py: error: --backend cuda cannot run here: {why}")
+        from lesph.backends import BackendUnavailable, require
+        try:
+            require(a.backend)
+        except BackendUnavailable as e:
+            raise SystemExit(f"run.py: error: {e}") from None
         for s in a.scheme:
             for Re in a.Re:
                 for r in a.res:
-                    t_end = a.t_end or (20.0 if Re == 100 else 30.0)
+                    t_end = a.t_end if a.t_end is not None else 20.0 if Re == 100 else 30.0
                     run(s, Re, r, t_end, a.backend, deadline, a.data)
     if a.data == DATA:
         table()
