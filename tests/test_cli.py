@@ -18,6 +18,7 @@ import tomllib
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from lesph import io as lio
@@ -453,7 +454,8 @@ BLOWUP = ["--set", "taylor_green.L_dx=16", "--set", "time.dt=0.05", "--set", "ti
 def test_blow_up_exits_3_and_keeps_the_last_good_checkpoint(tmp_path):
     r = run_cli(["run", *BLOWUP, "--out", "RUN"], tmp_path)
     line = error_line(r, EXIT_BLOWUP, alone=False, has=("blow-up", "t = ", "step", "particle"))
-    m = re.search(r"blow-up at t = ([0-9.eE+-]+), step (\d+): particle (\d+)", line)
+    m = re.search(r"blow-up at t = ([0-9.eE+-]+), step (\d+): particle id (\d+) at "
+                  r"x = \[([^\]]*)\]: density rho = ([0-9.eE+-]+)", line)
     assert m, line
     t_bad, step_bad = float(m.group(1)), int(m.group(2))
     assert step_bad >= 2
@@ -466,6 +468,13 @@ def test_blow_up_exits_3_and_keeps_the_last_good_checkpoint(tmp_path):
     assert attrs["t"] == pytest.approx(0.05 * (step_bad - 1))
     pts, data = lio.read_vtp(run / "blowup.vtp")
     assert pts.shape == (3, 256) and "rho" in data
+    # the message's id names the particle by its `id` field: at the position and with the
+    # density the message gives (printed to 4 and 6 digits)
+    i = np.flatnonzero(data["id"] == int(m.group(3)))
+    assert i.size == 1
+    x_msg = np.array(m.group(4).split(), dtype=float)
+    assert np.allclose(pts[:2, i[0]], x_msg, rtol=1e-3, atol=1e-4)
+    assert data["rho"][i[0]] == pytest.approx(float(m.group(5)), rel=1e-5)
     check_whole(run)
 
 

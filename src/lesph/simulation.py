@@ -283,7 +283,7 @@ class Simulation:
                                                   self.setup.box)
         if bad is not None:
             pid, x_i, why = bad
-            raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: particle "
+            raise BlowUp(f"blow-up at t = {self.t:.6g}, step {self.step_count}: particle id "
                          f"{pid} at x = {np.array2string(x_i, precision=4)}: {why}")
 
     # ------------------------------------------------------------------ diagnostics
