@@ -13,7 +13,8 @@ A CPU run too long for one sitting (L/dx = 200) runs as `lesph run lid_driven_ca
 scheme=S --set lid_driven_cavity.L_dx=200 --set lid_driven_cavity.Re=RE --out RUN_DIR` (and
 `--set delta_sph.shifting=true` for delta_sph), which
 `lesph run --restart RUN_DIR` continues bitwise after a stop; `--from-run RUN_DIR` then reads
-its snapshots (one per L/U) into the same data/ files.
+its snapshots (one per L/U) into the same data/ files (and the thread count the table prints
+beside the wall time from its numerics.threads: set it, `--set numerics.threads=2`).
 
 Each run goes to tU/L = --t-end (by default 20 at Re = 100, 30 otherwise) and records, every
 1 L/U, the RMS and maximum deviation (in units of U) of u on x = L/2 and v on y = L/2 from
@@ -132,18 +133,22 @@ def write(tag: str, rows: list, e: dict, data: Path = DATA) -> None:
 ONE_THREAD = "CPU, 1 thread"
 
 
-def write_where(data: Path, tag: str, backend) -> None:
+def on_cpu(threads: int) -> str:
+    return f"CPU, {threads} thread{'s' if threads > 1 else ''}"
+
+
+def write_where(data: Path, tag: str, backend=None, where: str | None = None) -> None:
     """data/where_<tag>.txt: the machine a run's wall time was measured on (a GPU's name; for
-    the CPU, the thread count), which the table prints beside it.  No file: this 2-core
-    machine, one thread (:data:`ONE_THREAD`)."""
-    from lesph.backends import require
-    where = require(backend.name) or \
-        f"CPU, {backend.threads} thread{'s' if backend.threads > 1 else ''}"
+    the CPU, the thread count), which the table prints beside it; from ``backend``, or said as
+    ``where``.  No file: this 2-core machine, one thread (:data:`ONE_THREAD`)."""
+    if where is None:
+        from lesph.backends import require
+        where = require(backend.name) or on_cpu(backend.threads)
     data.mkdir(parents=True, exist_ok=True)
     (data / f"where_{tag}.txt").write_text(where + "\n")
 
 
-def from_run(run_dir: Path) -> None:
+def from_run(run_dir: Path, data: Path = DATA) -> None:
     """The same history from the snapshots of a `lesph run lid_driven_cavity` run directory
     (one per L/U by the case's default), for runs too long for one sitting: `lesph run
     --restart` continues them bitwise.  The wall time is the run's own (timeseries.csv)."""
@@ -176,7 +181,14 @@ def from_run(run_dir: Path) -> None:
               f"{e['max_u']:.4f}, v rms/max {e['rms_v']:.4f}/{e['max_v']:.4f}")
     if e is None:
         raise SystemExit(f"{run_dir}: no snapshot after t = 0 yet")
-    write(f"{tag_of(params)}_Re{int(cp['Re'])}_{cp['L_dx']}", rows, e)
+    tag = f"{tag_of(params)}_Re{int(cp['Re'])}_{cp['L_dx']}"
+    write(tag, rows, e, data)
+    # params.toml holds the thread count as set (0: all cores; a restart may change it, and
+    # the last one's is kept), and not a GPU's name
+    num = params["numerics"]
+    where = (f"{num['backend']} (device not recorded)" if num["backend"] != "cpu" else
+             on_cpu(num["threads"]) if num["threads"] else "CPU, all cores")
+    write_where(data, tag, where=where)
 
 
 # runs made with an earlier tangential velocity of the walls in the continuity term
@@ -273,7 +285,7 @@ def main():
     blew_up = []
     if a.from_run:
         for d in a.from_run:
-            from_run(d)
+            from_run(d, a.data)
     elif not a.table:
         from lesph.backends import BackendUnavailable, require
         try:

@@ -1,0 +1,51 @@
+"""validation/lid_driven_cavity/run.py --from-run, the path of the cavity runs too long for one
+sitting: a `lesph run lid_driven_cavity` stopped at tU/L = 1 and continued by `lesph run
+--restart` to tU/L = 2 on another thread count gives, read from its snapshots, the history the
+script's own in-process run gives (L/dx = 8), and records the thread count beside it."""
+
+import importlib.util
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def cavity_script():
+    spec = importlib.util.spec_from_file_location(
+        "cavity_run", ROOT / "validation" / "lid_driven_cavity" / "run.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def lesph(*args, cwd):
+    r = subprocess.run([sys.executable, "-m", "lesph", *args], cwd=cwd, capture_output=True,
+                       text=True, timeout=600)
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
+
+
+def test_history_from_a_restarted_run_equals_the_scripts_own_run(tmp_path):
+    lesph("run", "lid_driven_cavity", "--set", "scheme=ql_delta_les", "--set",
+          "lid_driven_cavity.L_dx=8", "--set", "time.t_end=1", "--set", "numerics.threads=1",
+          "--out", "RUN", "--quiet", cwd=tmp_path)
+    lesph("run", "--restart", "RUN", "--set", "time.t_end=2", "--set", "numerics.threads=2",
+          "--quiet", cwd=tmp_path)
+    mod = cavity_script()
+    mod.from_run(tmp_path / "RUN", tmp_path / "from_run")
+    assert mod.run("ql_delta_les", 100.0, 8, 2.0, "cpu", math.inf, tmp_path / "direct") == "done"
+    tag = "ql_delta_les_Re100_8"
+    a, b = (np.loadtxt(tmp_path / d / f"{tag}.csv", delimiter=",", skiprows=1, ndmin=2)
+            for d in ("from_run", "direct"))
+    assert a[:, 0].tolist() == b[:, 0].tolist() == [1.0, 2.0]
+    assert a[:, 1].tolist() == b[:, 1].tolist()                     # the steps
+    # the deviations from Ghia and the depth outside: bitwise runs, float64 snapshots
+    np.testing.assert_allclose(a[:, [2, 3, 4, 5, 7]], b[:, [2, 3, 4, 5, 7]], rtol=1e-12,
+                               atol=1e-15)
+    np.testing.assert_allclose(
+        *(np.loadtxt(tmp_path / d / f"profiles_{tag}.csv", delimiter=",", skiprows=1)
+          for d in ("from_run", "direct")), rtol=1e-12, atol=1e-15)
+    assert (tmp_path / "from_run" / f"where_{tag}.txt").read_text() == "CPU, 2 threads\n"
