@@ -192,10 +192,9 @@ def from_run(run_dir: Path, data: Path = DATA) -> None:
 
 
 # runs made with an earlier tangential velocity of the walls in the continuity term
-# (docs/physics.md §11.1, §11.5), by the table's mark: † the prescribed one, ‡ the fluid's
-# Shepard mean on every wall; marked until they are run again
-EARLIER_MODEL = {"†": {"delta_sph+shifting_Re100_200", "ql_delta_les_Re1000_100"},
-                 "‡": {"ql_delta_les_Re100_100"}}
+# (docs/physics.md §11.1, §11.5), by the table's mark: † the prescribed one (the fluid's
+# Shepard mean on every wall, ‡ while it had rows, has none now); marked until run again
+EARLIER_MODEL = {"†": {"delta_sph+shifting_Re100_200", "ql_delta_les_Re1000_100"}}
 
 
 def earlier_model(tag: str) -> str:
@@ -220,9 +219,9 @@ def table() -> None:
              "machine, shared with other jobs, unless a device is named beside it.  "
              "`delta_sph+shifting`: delta_sph with `delta_sph.shifting = true` "
              "(docs/physics.md §4.1); without it delta_sph loses a particle into the lid at "
-             "Re = 1000 (L/dx = 100, tU/L = 0.53).  Rows marked † and ‡ were run with an "
+             "Re = 1000 (L/dx = 100, tU/L = 0.53).  Rows marked † were run with an "
              "earlier tangential velocity of the walls in the continuity term, the prescribed "
-             "one (the lid's U) and the fluid's Shepard mean on every wall, before the current "
+             "one (the lid's U), before the current "
              "model (the fluid's mean along the lid, 0 on the resting walls) replaced them "
              "(docs/physics.md §11.1, §11.5); they are to be run again.", "",
              "| scheme | Re | L/dx | tU/L | u RMS | u max | v RMS | v max | change (last 5 L/U) "
