@@ -194,7 +194,7 @@ def from_run(run_dir: Path, data: Path = DATA) -> None:
 # runs made with an earlier tangential velocity of the walls in the continuity term
 # (docs/physics.md §11.1, §11.5), by the table's mark: † the prescribed one (the fluid's
 # Shepard mean on every wall, ‡ while it had rows, has none now); marked until run again
-EARLIER_MODEL = {"†": {"delta_sph+shifting_Re100_200", "ql_delta_les_Re1000_100"}}
+EARLIER_MODEL = {"†": {"delta_sph+shifting_Re100_200"}}
 
 
 def earlier_model(tag: str) -> str:
