@@ -3,23 +3,11 @@ sitting: a `lesph run lid_driven_cavity` stopped at tU/L = 1 and continued by `l
 --restart` to tU/L = 2 on another thread count gives, read from its snapshots, the history the
 script's own in-process run gives (L/dx = 8), and records the thread count beside it."""
 
-import importlib.util
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
-
-ROOT = Path(__file__).resolve().parents[2]
-
-
-def cavity_script():
-    spec = importlib.util.spec_from_file_location(
-        "cavity_run", ROOT / "validation" / "lid_driven_cavity" / "run.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def lesph(*args, cwd):
@@ -28,15 +16,15 @@ def lesph(*args, cwd):
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
 
 
-def test_history_from_a_restarted_run_equals_the_scripts_own_run(tmp_path):
+def test_history_from_a_restarted_run_equals_the_scripts_own_run(tmp_path, cavity_script):
     lesph("run", "lid_driven_cavity", "--set", "scheme=ql_delta_les", "--set",
           "lid_driven_cavity.L_dx=8", "--set", "time.t_end=1", "--set", "numerics.threads=1",
           "--out", "RUN", "--quiet", cwd=tmp_path)
     lesph("run", "--restart", "RUN", "--set", "time.t_end=2", "--set", "numerics.threads=2",
           "--quiet", cwd=tmp_path)
-    mod = cavity_script()
-    mod.from_run(tmp_path / "RUN", tmp_path / "from_run")
-    assert mod.run("ql_delta_les", 100.0, 8, 2.0, "cpu", math.inf, tmp_path / "direct") == "done"
+    cavity_script.from_run(tmp_path / "RUN", tmp_path / "from_run")
+    assert cavity_script.run("ql_delta_les", 100.0, 8, 2.0, "cpu", math.inf,
+                             tmp_path / "direct") == "done"
     tag = "ql_delta_les_Re100_8"
     a, b = (np.loadtxt(tmp_path / d / f"{tag}.csv", delimiter=",", skiprows=1, ndmin=2)
             for d in ("from_run", "direct"))

@@ -4,7 +4,6 @@ run, it names its device, and the runs the budget leaves no time for say that th
 did not start.  Slow (about 7 minutes):
 ``pytest -m slow``."""
 
-import importlib.util
 import math
 import os
 import subprocess
@@ -17,16 +16,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def cavity_script():
-    spec = importlib.util.spec_from_file_location(
-        "cavity_run", ROOT / "validation" / "lid_driven_cavity" / "run.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 @pytest.mark.slow
-def test_cavity_gpu_script_dry_run_equals_the_cpu(tmp_path):
+def test_cavity_gpu_script_dry_run_equals_the_cpu(tmp_path, cavity_script):
     env = dict(os.environ, NUMBA_ENABLE_CUDASIM="1", OUT=str(tmp_path / "gpu"),
                LESPH_CAVITY_RES="8", LESPH_CAVITY_T_END="1", LESPH_GPU_BUDGET_S="400",
                PYTHON=sys.executable)
@@ -47,7 +38,7 @@ def test_cavity_gpu_script_dry_run_equals_the_cpu(tmp_path):
             or f"{other}: not started, out of time" in r.stdout, r.stdout
 
     cpu_dir = tmp_path / "cpu"
-    assert cavity_script().run("ql_delta_les", 100.0, 8, 1.0, "cpu", math.inf, cpu_dir) == "done"
+    assert cavity_script.run("ql_delta_les", 100.0, 8, 1.0, "cpu", math.inf, cpu_dir) == "done"
     cpu = np.loadtxt(cpu_dir / f"{tag}.csv", delimiter=",", skiprows=1, ndmin=2)
     assert cpu[0, 1] == gpu[0, 1]                               # the same step count
     # the four deviations from Ghia (columns 2-5) and the depth outside (7); the simulator runs

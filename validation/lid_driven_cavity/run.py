@@ -134,6 +134,7 @@ ONE_THREAD = "CPU, 1 thread"
 
 
 def on_cpu(threads: int) -> str:
+    """The table's name of a CPU run on ``threads`` threads."""
     return f"CPU, {threads} thread{'s' if threads > 1 else ''}"
 
 
