@@ -206,12 +206,16 @@ BAD_INPUTS = [
     ("unknown-option", None, ["--bogus"], ["unrecognized arguments", "--bogus"], {}),
     ("restart-missing-dir", None, [], ["nodir", "does not exist"], {}),
     ("restart-no-params", None, [], ["emptyrun", "no params.toml"], {"emptyrun/notes.txt": "x"}),
-    ("restart-with-out", None, [], ["--restart takes no CASE or --out"], {}),
+    ("restart-with-out", None, [], ["--restart takes no CASE, --out or --init-from"], {}),
+    ("restart-with-init-from", None, [], ["--restart takes no CASE, --out or --init-from"], {}),
+    ("init-from-not-a-run", None, ["--init-from", "notrun"],
+     ["--init-from", "notrun", "not a lesph run directory"], {"notrun/notes.txt": "x"}),
 ]
 RESTART_ARGS = {
     "restart-missing-dir": ["--restart", "nodir", "--quiet"],
     "restart-no-params": ["--restart", "emptyrun", "--quiet"],
     "restart-with-out": ["--restart", "somerun", "--out", "OUT", "--quiet"],
+    "restart-with-init-from": ["--restart", "somerun", "--init-from", "other", "--quiet"],
 }
 
 

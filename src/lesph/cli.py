@@ -1,6 +1,6 @@
 """Command line: ``lesph run``, ``lesph study``, ``lesph report``, ``lesph bench``, ``lesph cases``.
 
-    lesph run [CASE] [--set key=value ...] [--out DIR]
+    lesph run [CASE] [--set key=value ...] [--out DIR] [--init-from RUN_DIR]
     lesph run --restart RUN_DIR [--set time.t_end=...]
     lesph study PRESET --L-dx 150 300 [--out DIR] [--jobs N] [--threads T]
     lesph report RUN_DIR ... [--out DIR] [--figures spectra,budget,pressure,histories]
@@ -63,6 +63,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--out", help="run directory (default: runs/<case>-<date>-<time>)")
     r.add_argument("--restart", metavar="RUN_DIR", help="continue RUN_DIR from its last "
                    "checkpoint")
+    r.add_argument("--init-from", metavar="RUN_DIR", help="start from the fluid's u and rho "
+                   "of RUN_DIR's last checkpoint (a run of the same case, any resolution), "
+                   "interpolated onto this run's particles, and from its time (steady flows)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     b = sub.add_parser("bench", help="time the right-hand side and the step")
     b.add_argument("--scheme", default="delta_sph",
@@ -153,21 +156,27 @@ def cmd_run(args) -> int:
         c = comm()
         with StopRequests(announce=c.rank == 0) as stop:
             if args.restart:
-                if args.case or args.out:
-                    return _fail("--restart takes no CASE or --out: the run directory has both")
+                if args.case or args.out or args.init_from:
+                    return _fail("--restart takes no CASE, --out or --init-from: the run "
+                                 "directory has them")
                 overrides = dict(parse_override(s) for s in args.set)
                 sim = restart(args.restart, overrides, progress=progress, warm=True, stop=stop)
             else:
                 raw, label = _raw_config(args)
                 params = resolve(raw)
                 require(params["numerics"]["backend"])
+                source = None
+                if args.init_from:
+                    from .init_from import read_source
+                    source = read_source(args.init_from, params, c)
                 # one name for all ranks (their clocks may tick apart)
                 out = c.bcast(args.out or os.path.join(
                     "runs", time.strftime(f"{label}-%Y%m%d-%H%M%S")))
                 ranks = (f" on {c.size} MPI rank{'s' if c.size > 1 else ''}" if c.parallel
                          else "")
                 _say(f"lesph: {params['case']} with {params['scheme']}{ranks} -> {out}")
-                sim = start(params, out, progress=progress, warm=True, stop=stop)
+                sim = start(params, out, progress=progress, warm=True, stop=stop,
+                            source=source)
     except (ConfigError, RunDirError, CheckpointError, BackendUnavailable, ParallelUnavailable,
             DecompositionError) as e:
         return _fail(str(e))

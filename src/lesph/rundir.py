@@ -393,17 +393,33 @@ def _warm(params: dict) -> None:
     c.barrier()
 
 
-def start(params: dict, run_dir, progress=True, warm=False, stop=None):
+def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=None):
     """Create a run directory, initialise and run; returns the Simulation.  ``warm``: compile
     the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does; ``stop``:
-    the :class:`lesph.stop.StopRequests` the time loop looks at."""
+    the :class:`lesph.stop.StopRequests` the time loop looks at; ``source``: the
+    :class:`lesph.init_from.Source` (from :func:`lesph.init_from.read_source`) whose fluid's u
+    and rho and time the run starts from."""
     from .simulation import Simulation
-    if warm:
-        _warm(params)
     sim = Simulation(params, run_dir)
     sim.stop = stop
-    sim.out.create(params)
-    sim.initialise()
+    sim.source = source
+    if warm:
+        _warm(params)
+    if sim.source is None:
+        sim.out.create(params)
+        sim.initialise()
+    else:
+        # the interpolation refuses a source of another geometry: before anything is written
+        sim.initialise()
+        sim.out.create(params)
+        from .init_from import RECORD
+        record = dumps_toml(sim.source.record())
+        path = sim.out.path / RECORD
+
+        def write():
+            with writing(path):
+                io.atomic_write_text(path, record)
+        sim.out.collective(write)
     sim.run(progress=progress)
     return sim
 

@@ -17,6 +17,7 @@ import numpy as np
 from . import budget
 from .backends import make as make_backend
 from .cases import CASES
+from .config import ConfigError
 from .diagnostics import Diagnostics
 from .domain import wrap
 from .integrators import RK4
@@ -100,6 +101,9 @@ class Simulation:
         self.sync_timers = False
         # the signal flags the loop looks at after every step (lesph run installs them)
         self.stop = None
+        # the run whose checkpoint gives the initial state (lesph.init_from.Source; None: the
+        # case's own); read on rank 0 only
+        self.source = None
 
     @property
     def threads(self) -> int:
@@ -114,19 +118,36 @@ class Simulation:
         """Initial particles from the case (host arrays, moved to the device; made on rank 0
         and dealt to the owners under MPI); first neighbour build (with reordering)."""
         if not self.decomposed:
-            self.state = self.case.particles(self.case_params, self.setup).to(self.backend)
+            self.state = self._initial_particles().to(self.backend)
         else:
-            full = None
+            full, err = None, None
             if self.comm.rank == 0:
-                p = self.case.particles(self.case_params, self.setup)
-                full = {f: getattr(p, f) for f in Particles.FIELDS}
+                try:
+                    p = self._initial_particles()
+                    full = {f: getattr(p, f) for f in Particles.FIELDS}
+                except ConfigError as e:     # a source run that does not fit: on every rank
+                    err = e
+            err = self.comm.bcast(err)
+            if err is not None:
+                raise err
             self.place(self.halo.distribute(full))
+        if self.source is not None:
+            self.t = self.source.t        # the clock goes on from the source's checkpoint
         self._rebuild()
         self.reschedule()
         steps = self.case_params.get("settle_steps", 0)
         if steps:
             from .settle import settle
             settle(self, steps)
+
+    def _initial_particles(self) -> Particles:
+        """The case's particles (host arrays), with the fluid's u and rho interpolated from
+        :attr:`source` when the run starts from another run (:mod:`lesph.init_from`)."""
+        p = self.case.particles(self.case_params, self.setup)
+        if self.source is not None:
+            from .init_from import interpolated
+            p = interpolated(p, self.source)
+        return p
 
     def restart_clock(self) -> None:
         """t = 0, step 0, an empty time series and budget, fresh schedules and timers: the run

@@ -102,6 +102,21 @@ def test_wall_cases_are_bitwise_on_two_ranks(tmp_path, case):
     assert all(v == 0.0 for v in d.values()), d
 
 
+def test_a_run_initialised_from_another_is_bitwise_on_two_ranks(tmp_path):
+    """--init-from (rank 0 reads the source and interpolates, then deals the particles): the
+    serial state and time series bitwise on 2 ranks; a source of another geometry ends every
+    rank with one line and writes nothing."""
+    src = run(0, WALLS["cavity"] + ["--set", "lid_driven_cavity.L_dx=12"], tmp_path / "src")
+    fine = WALLS["cavity"] + ["--set", "time.max_steps=10", "--init-from", src]
+    d = differences(run(0, fine, tmp_path / "serial"), run(2, fine, tmp_path / "r2"))
+    assert all(v == 0.0 for v in d.values()), d
+    t0 = time.time()
+    r = lesph(2, "run", *fine, "--set", "lid_driven_cavity.L=2.0", "--out", tmp_path / "bad",
+              timeout=60)
+    assert "not the same geometry" in one_line_on_every_rank(r, t0, limit=30.0)
+    assert not (tmp_path / "bad").exists()
+
+
 @pytest.mark.parametrize("ranks", [3])
 def test_3d_sps_with_thin_blocks_is_bitwise(serial, tmp_path, ranks):
     d = differences(serial["tg3"], run(ranks, TG3, tmp_path / "r"))

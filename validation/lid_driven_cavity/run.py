@@ -223,7 +223,21 @@ def from_run(run_dir: Path, data: Path = DATA) -> None:
     num = params["numerics"]
     where = (f"{num['backend']} (device not recorded)" if num["backend"] != "cpu" else
              on_cpu(num["threads"]) if num["threads"] else "CPU, all cores")
-    write_where(data, tag, where=where)
+    write_where(data, tag, where=where + started_from(run_dir, T))
+
+
+def started_from(run_dir: Path, T: float) -> str:
+    """For a run started with `lesph run --init-from` (its initial_state.toml): where it
+    started, and the source's wall seconds, which its own do not include; else ''."""
+    import tomllib
+    from lesph.init_from import RECORD
+    rec = run_dir / RECORD
+    if not rec.is_file():
+        return ""
+    r = tomllib.loads(rec.read_text())
+    s = r["source"]
+    return (f"; from L/dx = {r['source_case']['L_dx']} at tU/L = {s['t'] / T:g} "
+            f"(--init-from), whose {s['wall_s']:.0f} s are not included")
 
 
 def run_order(tag: str) -> tuple:

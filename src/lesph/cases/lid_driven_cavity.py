@@ -28,7 +28,8 @@ import numpy as np
 
 from ..config import ConfigError, Param
 from ..domain import Box
-from ..kernels import kernel_norm, kernel_radius, smoothing_length, wendland_c2_W
+from ..interpolate import shepard
+from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
 from . import container
@@ -137,17 +138,8 @@ def particles(params: dict, setup: Setup) -> Particles:
 
 def centreline(x, u, V, points, h: float) -> np.ndarray:
     """Shepard interpolation sum_j u_j W(|p - x_j|) V_j / sum_j W V_j of the fluid values u
-    (DIM, n) at ``points`` (DIM, k); x, V of the fluid particles."""
-    norm = kernel_norm(x.shape[0], h)
-    R = kernel_radius(h)
-    out = np.zeros((u.shape[0], points.shape[1]))
-    w_of = np.vectorize(lambda r: wendland_c2_W(r, h, norm))
-    for k in range(points.shape[1]):
-        r = np.linalg.norm(x - points[:, [k]], axis=0)
-        near = r < R
-        w = w_of(r[near]) * V[near]
-        out[:, k] = (u[:, near] * w).sum(axis=1) / w.sum()
-    return out
+    (DIM, n) at ``points`` (DIM, k); x, V of the fluid particles (:func:`lesph.interpolate.shepard`)."""
+    return shepard(x, u, V, points, h)[0]
 
 
 def deviation(line, reference) -> tuple[float, float]:
