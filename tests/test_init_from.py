@@ -113,3 +113,35 @@ def test_sources_that_are_not_runs_of_the_case_are_refused(source, tmp_path):
     (tmp_path / "params.toml").write_text((source / "params.toml").read_text())
     with pytest.raises(ConfigError, match="has no checkpoint"):
         read_source(tmp_path, cavity(20))
+
+
+def test_a_periodic_source_is_interpolated_across_its_faces(tmp_path):
+    """Taylor-Green from a lattice run at L/dx = 32 (2 steps) onto one at 40: every fluid
+    particle, those within a kernel radius of a periodic face too, gets the exact field to the
+    smoothing error of the source's kernel (a particle that missed the images across a face
+    would lose up to half its weights, and its value would be off by a sizeable part of U).
+    A source periodic over another length (a channel at another H/dx, the same length_dx) is
+    refused."""
+    from lesph.cases import taylor_green as tg
+    src = tmp_path / "tg32"
+    base = {"case": "taylor_green", "scheme": "delta_sph", "numerics": {"threads": 1},
+            "output": {"snapshot_every": 0.0}}
+    start(resolve(base | {"taylor_green": {"L_dx": 32, "start": "lattice"},
+                          "time": {"max_steps": 2}}), src, progress=False)
+    params = resolve(base | {"taylor_green": {"L_dx": 40, "start": "lattice"}})
+    sim = Simulation(params)
+    sim.source = read_source(src, params)
+    sim.initialise()
+    st, cp = sim.state, params["taylor_green"]
+    ue, _ = tg.exact(cp, sim.setup, st.x, sim.t)
+    err = np.linalg.norm(st.u - ue, axis=0) / float(tg.exact_umax(cp, sim.setup, sim.t))
+    L, R = cp["L"], 4.0 * cp["L"] / 32
+    edge = np.any((st.x < R) | (st.x > L - R), axis=0)
+    assert edge.sum() > 0.3 * st.n
+    assert err[edge].max() < 1.05 * err[~edge].max()
+    assert err.max() < 0.05
+    ch = {"case": "poiseuille", "scheme": "delta_sph", "numerics": {"threads": 1},
+          "output": {"snapshot_every": 0.0}, "time": {"max_steps": 1}}
+    start(resolve(ch | {"poiseuille": {"H_dx": 8}}), tmp_path / "ch8", progress=False)
+    with pytest.raises(ConfigError, match="periodic in x .* not the same geometry"):
+        read_source(tmp_path / "ch8", resolve(ch | {"poiseuille": {"H_dx": 10}}))

@@ -26,6 +26,7 @@ import numpy as np
 
 from .config import ConfigError
 from .interpolate import shepard
+from .kernels import kernel_radius
 from .particles import FLUID, Particles
 
 RECORD = "initial_state.toml"
@@ -45,7 +46,7 @@ class Source:
     step: int
     wall_s: float
     case_params: dict
-    x: np.ndarray      # (DIM, n) fluid positions
+    x: np.ndarray      # (DIM, n) fluid positions, with their periodic images appended
     u: np.ndarray      # (DIM, n)
     rho: np.ndarray    # (n,)
     V: np.ndarray      # (n,) m / rho
@@ -104,9 +105,19 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
         raise InitFromError(f"--init-from: {ck}: not a lesph checkpoint ({e})") from None
     if case != params["case"]:
         raise InitFromError(f"--init-from: {d} is a {case} run, not {params['case']}")
-    source.h = CASES[case].setup(source.case_params).h
-    if x.shape[0] != (dim := CASES[case].setup(params[case]).dim):
-        raise InitFromError(f"--init-from: {d} is {x.shape[0]}D, this run {dim}D")
+    src_setup, setup = CASES[case].setup(source.case_params), CASES[case].setup(params[case])
+    source.h = src_setup.h
+    if x.shape[0] != setup.dim:
+        raise InitFromError(f"--init-from: {d} is {x.shape[0]}D, this run {setup.dim}D")
+    box = src_setup.box
+    for a, per in enumerate(box.periodic):
+        if per and (not setup.box.periodic[a] or box.lo[a] != setup.box.lo[a]
+                    or box.hi[a] != setup.box.hi[a]):
+            raise InitFromError(f"--init-from: {d} is periodic in {'xyz'[a]} over "
+                                f"[{box.lo[a]:g}, {box.hi[a]:g}), this run is not: not the same "
+                                f"geometry")
+    source.x, keep = periodic_images(x, box, kernel_radius(source.h))
+    source.u, source.rho, source.V = source.u[:, keep], source.rho[keep], source.V[keep]
     t_end = params["time"]["t_end"]
     if t_end <= t:
         raise InitFromError(f"--init-from: time.t_end = {t_end:g} is not after the source's "
@@ -115,6 +126,26 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
         raise InitFromError(f"--init-from: {case}.settle_steps must be 0 (settling would "
                             f"replace the interpolated state)")
     return source
+
+
+def periodic_images(x, box, R: float) -> tuple[np.ndarray, np.ndarray]:
+    """The positions x (DIM, n) and, appended, their periodic images within R of the box on
+    each periodic axis (edges and corners too, one axis after the other), so that a point
+    near a periodic face finds all its neighbours; returns (positions, the index in x of each
+    of them)."""
+    idx = np.arange(x.shape[1])
+    for a, per in enumerate(box.periodic):
+        if not per:
+            continue
+        L = box.hi[a] - box.lo[a]
+        lo = np.flatnonzero(x[a] < box.lo[a] + R)
+        hi = np.flatnonzero(x[a] >= box.hi[a] - R)
+        x_lo, x_hi = x[:, lo].copy(), x[:, hi].copy()
+        x_lo[a] += L
+        x_hi[a] -= L
+        x = np.hstack([x, x_lo, x_hi])
+        idx = np.concatenate([idx, idx[lo], idx[hi]])
+    return x, idx
 
 
 def interpolated(p: Particles, source: Source) -> Particles:
