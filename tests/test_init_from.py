@@ -143,5 +143,5 @@ def test_a_periodic_source_is_interpolated_across_its_faces(tmp_path):
     ch = {"case": "poiseuille", "scheme": "delta_sph", "numerics": {"threads": 1},
           "output": {"snapshot_every": 0.0}, "time": {"max_steps": 1}}
     start(resolve(ch | {"poiseuille": {"H_dx": 8}}), tmp_path / "ch8", progress=False)
-    with pytest.raises(ConfigError, match="periodic in x .* not the same geometry"):
+    with pytest.raises(ConfigError, match="periodic over .* in x, this run periodic over .*: not the same geometry"):
         read_source(tmp_path / "ch8", resolve(ch | {"poiseuille": {"H_dx": 10}}))

@@ -105,17 +105,23 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
         raise InitFromError(f"--init-from: {ck}: not a lesph checkpoint ({e})") from None
     if case != params["case"]:
         raise InitFromError(f"--init-from: {d} is a {case} run, not {params['case']}")
-    src_setup, setup = CASES[case].setup(source.case_params), CASES[case].setup(params[case])
+    try:
+        src_setup = CASES[case].setup(source.case_params)
+    except (KeyError, TypeError, ValueError) as e:
+        raise InitFromError(f"--init-from: {ck}: its {case} parameters are not this lesph's "
+                            f"({e})") from None
+    setup = CASES[case].setup(params[case])
     source.h = src_setup.h
     if x.shape[0] != setup.dim:
         raise InitFromError(f"--init-from: {d} is {x.shape[0]}D, this run {setup.dim}D")
-    box = src_setup.box
+    box, new = src_setup.box, setup.box
     for a, per in enumerate(box.periodic):
-        if per and (not setup.box.periodic[a] or box.lo[a] != setup.box.lo[a]
-                    or box.hi[a] != setup.box.hi[a]):
-            raise InitFromError(f"--init-from: {d} is periodic in {'xyz'[a]} over "
-                                f"[{box.lo[a]:g}, {box.hi[a]:g}), this run is not: not the same "
-                                f"geometry")
+        if per != new.periodic[a] or per and (box.lo[a], box.hi[a]) != (new.lo[a], new.hi[a]):
+            def where(b):
+                return f"periodic over [{b.lo[a]:g}, {b.hi[a]:g})" if b.periodic[a] else \
+                    "not periodic"
+            raise InitFromError(f"--init-from: {d} is {where(box)} in {'xyz'[a]}, this run "
+                                f"{where(new)}: not the same geometry")
     source.x, keep = periodic_images(x, box, kernel_radius(source.h))
     source.u, source.rho, source.V = source.u[:, keep], source.rho[keep], source.V[keep]
     t_end = params["time"]["t_end"]
