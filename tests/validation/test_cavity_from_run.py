@@ -42,3 +42,25 @@ def test_history_from_a_restarted_run_equals_the_scripts_own_run(tmp_path, cavit
     for key in ea:
         np.testing.assert_allclose(ea[key], eb[key], rtol=1e-12, atol=1e-15)
     assert (tmp_path / "from_run" / f"where_{tag}.txt").read_text() == "CPU, 2 threads\n"
+
+
+def test_a_run_started_from_a_coarser_one_names_it_beside_its_wall_time(tmp_path,
+                                                                        cavity_script):
+    """--from-run of a run made with --init-from: its history starts at the source's time
+    (the interpolated state's deviation first), and where_<tag>.txt names the source and says
+    its wall seconds are not included."""
+    import tomllib
+    lesph("run", "lid_driven_cavity", "--set", "scheme=ql_delta_les", "--set",
+          "lid_driven_cavity.L_dx=8", "--set", "time.t_end=1", "--set", "numerics.threads=1",
+          "--out", "COARSE", "--quiet", cwd=tmp_path)
+    lesph("run", "lid_driven_cavity", "--set", "scheme=ql_delta_les", "--set",
+          "lid_driven_cavity.L_dx=12", "--set", "time.t_end=1.5", "--set", "numerics.threads=1",
+          "--init-from", "COARSE", "--out", "FINE", "--quiet", cwd=tmp_path)
+    cavity_script.from_run(tmp_path / "FINE", tmp_path / "data")
+    d = np.loadtxt(tmp_path / "data" / "ql_delta_les_Re100_12.csv", delimiter=",",
+                   skiprows=1, ndmin=2)
+    assert d[:, 0].tolist() == [1.0, 1.5] and d[0, 1] == 0
+    wall = tomllib.loads((tmp_path / "FINE" / "initial_state.toml").read_text())["source"]
+    assert (tmp_path / "data" / "where_ql_delta_les_Re100_12.txt").read_text() == (
+        f"CPU, 1 thread; from L/dx = 8 at tU/L = 1 (--init-from), whose "
+        f"{wall['wall_s']:.0f} s are not included\n")

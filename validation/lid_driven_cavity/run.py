@@ -14,7 +14,10 @@ scheme=S --set lid_driven_cavity.L_dx=200 --set lid_driven_cavity.Re=RE --out RU
 `--set delta_sph.shifting=true` for delta_sph), which
 `lesph run --restart RUN_DIR` continues bitwise after a stop; `--from-run RUN_DIR` then reads
 its snapshots (one per L/U) into the same data/ files (and the thread count the table prints
-beside the wall time from its numerics.threads: set it, `--set numerics.threads=2`).
+beside the wall time from its numerics.threads: set it, `--set numerics.threads=2`).  A run
+started from a coarser run's steady state (`lesph run lid_driven_cavity ... --init-from
+COARSE_RUN_DIR --set time.t_end=T`, docs/numerics.md) continues that run's clock; its row
+names the source beside the wall time, whose seconds it does not include.
 
 Each run goes to tU/L = --t-end (by default 20 at Re = 100, 30 otherwise) and records, every
 1 L/U, the RMS and maximum deviation (in units of U) of u on x = L/2 and v on y = L/2 from
