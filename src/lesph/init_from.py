@@ -95,23 +95,22 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
     try:
         src = attrs["params"]
         case, t = src["case"], float(attrs["t"])
+        case_params = dict(src[case])
         kind = arrays["kind"] if "kind" in arrays else np.zeros_like(arrays["id"])
         fl = kind == FLUID
         x, u = arrays["x"][:, fl], arrays["u"][:, fl]
         rho, m = arrays["rho"][fl], arrays["m"][fl]
-        source = Source(d, ck, t, int(attrs["step"]), float(attrs["wall_s"]),
-                        dict(src[case]), x, u, rho, m / rho, 0.0)
+        step, wall_s = int(attrs["step"]), float(attrs["wall_s"])
     except (KeyError, TypeError, ValueError, IndexError) as e:
         raise InitFromError(f"--init-from: {ck}: not a lesph checkpoint ({e})") from None
     if case != params["case"]:
         raise InitFromError(f"--init-from: {d} is a {case} run, not {params['case']}")
     try:
-        src_setup = CASES[case].setup(source.case_params)
+        src_setup = CASES[case].setup(case_params)
     except (KeyError, TypeError, ValueError) as e:
         raise InitFromError(f"--init-from: {ck}: its {case} parameters are not this lesph's "
                             f"({e})") from None
     setup = CASES[case].setup(params[case])
-    source.h = src_setup.h
     if x.shape[0] != setup.dim:
         raise InitFromError(f"--init-from: {d} is {x.shape[0]}D, this run {setup.dim}D")
     box, new = src_setup.box, setup.box
@@ -122,8 +121,9 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
                     "not periodic"
             raise InitFromError(f"--init-from: {d} is {where(box)} in {'xyz'[a]}, this run "
                                 f"{where(new)}: not the same geometry")
-    source.x, keep = periodic_images(x, box, kernel_radius(source.h))
-    source.u, source.rho, source.V = source.u[:, keep], source.rho[keep], source.V[keep]
+    x_all, keep = periodic_images(x, box, kernel_radius(src_setup.h))
+    source = Source(d, ck, t, step, wall_s, case_params, x_all, u[:, keep], rho[keep],
+                    (m / rho)[keep], src_setup.h)
     t_end = params["time"]["t_end"]
     if t_end <= t:
         raise InitFromError(f"--init-from: time.t_end = {t_end:g} is not after the source's "

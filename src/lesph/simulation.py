@@ -102,7 +102,7 @@ class Simulation:
         # the signal flags the loop looks at after every step (lesph run installs them)
         self.stop = None
         # the run whose checkpoint gives the initial state (lesph.init_from.Source; None: the
-        # case's own); read on rank 0 only
+        # case's own); interpolated on rank 0 only, which deals the particles
         self.source = None
 
     @property
