@@ -48,7 +48,7 @@ def test_a_run_started_from_a_coarser_one_names_it_beside_its_wall_time(tmp_path
                                                                         cavity_script):
     """--from-run of a run made with --init-from: its history starts at the source's time
     (the interpolated state's deviation first), and where_<tag>.txt names the source and says
-    its wall seconds are not included."""
+    its wall seconds are not included; for a chain of such starts, every link."""
     import tomllib
     lesph("run", "lid_driven_cavity", "--set", "scheme=ql_delta_les", "--set",
           "lid_driven_cavity.L_dx=8", "--set", "time.t_end=1", "--set", "numerics.threads=1",
@@ -64,3 +64,14 @@ def test_a_run_started_from_a_coarser_one_names_it_beside_its_wall_time(tmp_path
     assert (tmp_path / "data" / "where_ql_delta_les_Re100_12.txt").read_text() == (
         f"CPU, 1 thread; from L/dx = 8 at tU/L = 1 (--init-from), whose "
         f"{wall['wall_s']:.0f} s are not included\n")
+    # a chain: a run started from FINE names both starts and both sources' seconds
+    lesph("run", "lid_driven_cavity", "--set", "scheme=ql_delta_les", "--set",
+          "lid_driven_cavity.L_dx=16", "--set", "time.t_end=1.75", "--set",
+          "numerics.threads=1", "--init-from", "FINE", "--out", "FINER", "--quiet",
+          cwd=tmp_path)
+    cavity_script.from_run(tmp_path / "FINER", tmp_path / "data")
+    wall_fine = tomllib.loads((tmp_path / "FINER" / "initial_state.toml").read_text())["source"]
+    assert (tmp_path / "data" / "where_ql_delta_les_Re100_16.txt").read_text() == (
+        f"CPU, 1 thread; from L/dx = 12 at tU/L = 1.5, itself from L/dx = 8 at tU/L = 1 "
+        f"(--init-from), whose {wall_fine['wall_s']:.0f} + {wall['wall_s']:.0f} s are not "
+        f"included\n")

@@ -17,7 +17,8 @@ its snapshots (one per L/U) into the same data/ files (and the thread count the 
 beside the wall time from its numerics.threads: set it, `--set numerics.threads=2`).  A run
 started from a coarser run's steady state (`lesph run lid_driven_cavity ... --init-from
 COARSE_RUN_DIR --set time.t_end=T`, docs/numerics.md) continues that run's clock; its row
-names the source beside the wall time, whose seconds it does not include.
+names the source beside the wall time, whose seconds it does not include (and the source's own
+source, for a chain of such starts, while the sources' directories are there).
 
 Each run goes to tU/L = --t-end (by default 20 at Re = 100, 30 otherwise) and records, every
 1 L/U, the RMS and maximum deviation (in units of U) of u on x = L/2 and v on y = L/2 from
@@ -231,16 +232,23 @@ def from_run(run_dir: Path, data: Path = DATA) -> None:
 
 def started_from(run_dir: Path, T: float) -> str:
     """For a run started with `lesph run --init-from` (its initial_state.toml): where it
-    started, and the source's wall seconds, which its own do not include; else ''."""
+    started, and the source's wall seconds, which its own do not include; else ''.  A source
+    that was itself started from another run (its initial_state.toml, while its directory is
+    still there) is followed back, and the chain's seconds are listed, nearest first."""
     import tomllib
     from lesph.init_from import RECORD
+    starts, walls = [], []
     rec = run_dir / RECORD
-    if not rec.is_file():
+    while rec.is_file():
+        r = tomllib.loads(rec.read_text())
+        s = r["source"]
+        starts.append(f"L/dx = {r['source_case']['L_dx']} at tU/L = {s['t'] / T:g}")
+        walls.append(f"{s['wall_s']:.0f}")
+        rec = Path(s["run_dir"]) / RECORD
+    if not starts:
         return ""
-    r = tomllib.loads(rec.read_text())
-    s = r["source"]
-    return (f"; from L/dx = {r['source_case']['L_dx']} at tU/L = {s['t'] / T:g} "
-            f"(--init-from), whose {s['wall_s']:.0f} s are not included")
+    return (f"; from {', itself from '.join(starts)} (--init-from), whose "
+            f"{' + '.join(walls)} s are not included")
 
 
 def run_order(tag: str) -> tuple:
