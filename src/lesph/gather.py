@@ -30,6 +30,7 @@ import math
 from collections import namedtuple
 
 import numba as nb
+import numpy as np
 
 from .kernels import wendland_c2_F
 
@@ -62,12 +63,16 @@ class Body:
     differently, so that particle i's value would depend on where i falls in a thread's chunk
     or a rank's block (measured: m e(rho) of the energy sums, in the last n mod 4 particles).
     Compiled as written, both round alike.
+
+    ``rows``: for a pair gather, its row-buffer form (:class:`Rows`), which the CPU runs
+    instead of ``py_func``; None for every other body.
     """
 
-    __slots__ = ("py_func", "key", "stage", "fastmath")
+    __slots__ = ("py_func", "key", "stage", "fastmath", "rows")
 
     def __init__(self, py_func, key: str, stage: str, fastmath: bool = True):
         self.py_func = py_func
+        self.rows = None
         self.key = key
         self.stage = stage
         self.fastmath = fastmath
@@ -126,6 +131,18 @@ def _always(i, P):
     return True
 
 
+class Rows:
+    """The row-buffer form of a pair gather: ``func(i, P, O, S)``, where ``S = alloc(cap)`` are
+    the row buffers (for rows of up to ``cap`` entries) that the caller allocates once for a
+    chunk of particles and hands to each of them in turn."""
+
+    __slots__ = ("func", "alloc")
+
+    def __init__(self, func, alloc):
+        self.func = func
+        self.alloc = alloc
+
+
 def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool = True,
                 active=None):
     """The neighbour loop of lesph: a :class:`Body` that, for particle i, runs ``init``, then
@@ -134,12 +151,26 @@ def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool
     if given, is an inline predicate: where it is False the loop is skipped and ``finish``
     gets the accumulators of ``init`` (the wall pass, whose fluid particles gather nothing).
 
+    Two skeletons run the same init, pair and finish over the same j in the same (table) order:
+
+    * ``py_func``, one loop over the row that tests each entry and calls ``pair`` for those
+      inside R (the GPU's: one thread per particle);
+    * ``rows.func`` (the CPU's), two loops: the first computes x_ji and r^2 of every entry and
+      keeps those inside R in contiguous row buffers (x_ji, r^2, j; branch-free: every entry
+      is written at slot m and m moves on only if it is kept), the second calls ``pair`` for
+      each kept slot.  The second loop has no early exit and reads x_ji and r^2 at unit
+      stride, so the compiler vectorises it across neighbours (gathering the neighbour fields
+      by j); in the single loop the rejected entries (21 % of a row with the default skin)
+      and the test would take vector lanes or stop vectorisation.
+
     ``vec`` is :func:`lesph.vec.vector_ops` of the dimension.  The box arrays become tuples once
     per particle (``vec.tup``), so the pair loop handles scalars and tuples only.
     """
-    load, tup, disp, dot = vec.load, vec.tup, vec.disp, vec.dot
+    load, store, tup, disp, dot = vec.load, vec.store, vec.tup, vec.disp, vec.dot
     F = wendland_c2_F
     ACTIVE = _always if active is None else active
+    DIM = vec.DIM
+    COINCIDENT = bool(coincident)
 
     def gather(i, P, O):
         x, nbr = P.x, P.nbr
@@ -153,11 +184,40 @@ def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool
             r2 = dot(x_ji, x_ji)
             if r2 >= R2:
                 continue
-            if not coincident and r2 == 0.0:   # coincident particles: no direction, skip
+            if not COINCIDENT and r2 == 0.0:   # coincident particles: no direction, skip
                 continue
             r = math.sqrt(r2)
             acc = pair(c, acc, j, x_ji, r2, r, F(r, h, norm), P)
         finish(i, c, acc, P, O)
 
+    def gather_rows(i, P, O, S):
+        xr, jr = S                  # (DIM + 1, cap): x_ji and r^2 of the kept entries; j
+        x, nbr = P.x, P.nbr
+        length, per = tup(P.length), tup(P.per)
+        h, norm, R2 = P.h, P.kernel_norm, P.R2
+        xi = load(x, i)
+        c, acc = init(i, P)
+        m = 0
+        for k in range(P.nnbr[i] if ACTIVE(i, P) else 0):
+            j = nbr[i, k]
+            x_ji = disp(xi, load(x, j), length, per)
+            r2 = dot(x_ji, x_ji)
+            store(xr, m, x_ji)
+            xr[DIM, m] = r2
+            jr[m] = j
+            m += (r2 < R2) & (COINCIDENT | (r2 != 0.0))
+        for q in range(m):
+            r2 = xr[DIM, q]
+            r = math.sqrt(r2)
+            acc = pair(c, acc, jr[q], load(xr, q), r2, r, F(r, h, norm), P)
+        finish(i, c, acc, P, O)
+
+    @inline
+    def alloc(cap):
+        return np.empty((DIM + 1, cap)), np.empty(cap, dtype=np.int32)
+
     gather.__qualname__ = f"pair_gather[{stage}]"
-    return body(spec, stage, fastmath=True)(gather)
+    gather_rows.__qualname__ = f"pair_gather_rows[{stage}]"
+    b = body(spec, stage, fastmath=True)(gather)
+    b.rows = Rows(gather_rows, alloc)
+    return b

@@ -302,8 +302,10 @@ def vector_ops(DIM: int) -> types.ModuleType:
     else:
         raise ValueError(f"DIM must be 2 or 3, got {DIM}")
 
-    return namespace(f"lesph.vec.ops{DIM}",
-                     {k: f for k, f in locals().items() if callable(f) and not k.startswith("_")})
+    ns = namespace(f"lesph.vec.ops{DIM}",
+                   {k: f for k, f in locals().items() if callable(f) and not k.startswith("_")})
+    ns.DIM = DIM
+    return ns
 
 
 def namespace(name: str, functions: dict) -> types.ModuleType:

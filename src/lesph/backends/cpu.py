@@ -96,22 +96,44 @@ def cache_dir() -> Path:
     return Path(_KeyedCache(cache_dir, "")._cache_path)
 
 
+# particles per chunk of a pair gather's launcher: the row buffers are allocated once per chunk
+ROW_CHUNK = 256
+
+
 @lru_cache(maxsize=None)
 def launcher(body):
     """Parallel loop ``for i in prange(n): body(i, P, O)``, compiled once per body and cached
-    on disk.
+    on disk.  A pair gather runs in its row-buffer form (:class:`lesph.gather.Rows`): the
+    parallel loop is over chunks of ROW_CHUNK particles, each allocating its row buffers once
+    (bodies never allocate).  Either way particle i's result depends on i's row alone, not on
+    the chunk or the thread that runs it.
 
-    The body is compiled as an ordinary njit function, not inlined at IR level: Numba 0.6x
+    The body is compiled as an ordinary njit function, not inlined at IR level (Numba 0.6x
     loses the writes of an ``inline="always"`` body called from a ``prange`` loop with tuple
-    arguments (LLVM inlines it anyway)."""
-    f = nb.njit(fastmath=FASTMATH if body.fastmath else False)(body.py_func)
+    arguments; LLVM inlines it anyway), and compiled without Numba's runtime (``_nrt=False``:
+    no reference counting, so a body cannot allocate) and with NumPy's error model (no
+    zero-division check, x/0 is inf or nan, which the health check reports): the reference
+    counts of the input tuples' arrays at each inlined call and the checks' exception exits
+    would otherwise sit in the pair loops and keep them from being vectorised."""
+    f = nb.njit(fastmath=FASTMATH if body.fastmath else False, _nrt=False,
+                error_model="numpy")(body.py_func if body.rows is None else body.rows.func)
+    if body.rows is None:
+        def run(n, P, O):
+            for i in nb.prange(n):
+                f(i, P, O)
+    else:
+        alloc = body.rows.alloc
+        chunk = ROW_CHUNK
 
-    def run(n, P, O):
-        for i in nb.prange(n):
-            f(i, P, O)
+        def run(n, P, O):
+            cap = P.nbr.shape[1]
+            for t in nb.prange((n + chunk - 1) // chunk):
+                S = alloc(cap)
+                for i in range(t * chunk, min(n, (t + 1) * chunk)):
+                    f(i, P, O, S)
 
     d = nb.njit(parallel=True)(run)
-    d._cache = _KeyedCache(run, body.key)
+    d._cache = _KeyedCache(run, body.key + ("|rows" if body.rows is not None else ""))
     return d
 
 
