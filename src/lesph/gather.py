@@ -199,7 +199,7 @@ def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool
         c, acc = init(i, P)
         m = 0
         for k in range(P.nnbr[i] if ACTIVE(i, P) else 0):
-            j = nbr[i, k]
+            j = nb.uint32(nbr[i, k])    # unsigned: no negative-index wraparound on each load
             x_ji = disp(xi, load(x, j), length, per)
             r2 = dot(x_ji, x_ji)
             store(xr, m, x_ji)
@@ -214,7 +214,7 @@ def pair_gather(vec, init, pair, finish, stage: str, spec: str, coincident: bool
 
     @inline
     def alloc(cap):
-        return np.empty((DIM + 1, cap)), np.empty(cap, dtype=np.int32)
+        return np.empty((DIM + 1, cap)), np.empty(cap, dtype=np.uint32)
 
     gather.__qualname__ = f"pair_gather[{stage}]"
     gather_rows.__qualname__ = f"pair_gather_rows[{stage}]"
