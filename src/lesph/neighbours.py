@@ -2,8 +2,9 @@
 
 How it works
 ------------
-* The box is cut into ``nc_a = floor(L_a / r_c)`` cells per axis (``r_c = R + skin``), so every
-  neighbour of a particle lies in its own or an adjacent cell (3^DIM cells).
+* The box is cut into ``nc_a = floor(L_a / r_c)`` cells per axis (``r_c = R + skin``; the grid
+  of the domain decomposition), each cut into SUB cells per axis for the search, so every
+  neighbour of a particle lies within SUB search cells of its own ((2 SUB + 1)^DIM cells).
 * The backend sorts the particles by cell (``Backend.sort_cells``: ``order`` lists particle
   indices cell after cell, within a cell by permanent particle id, ``cell_start`` the first
   slot of each cell).  A row therefore lists its neighbours in an order fixed by the positions
@@ -35,6 +36,11 @@ import numpy as np
 from .domain import Box, minimum_image
 from .gather import body, inline
 from .vec import vector_ops
+
+# search cells per cell of radius + skin, per axis: a stencil of (2 SUB + 1)^DIM cells of
+# (R + skin)/SUB covers the cutoff sphere with fewer candidates (2D: 25/4 against 9 (R + skin)^2,
+# 3D: 125/8 against 27 (R + skin)^3) at more, smaller cells
+SUB = 2
 
 # initial row capacity: the expected count in the cutoff disc or sphere times CAP_MARGIN plus
 # CAP_EXTRA; an overflowing build regrows to REGROW times the largest row plus CAP_EXTRA / 2
@@ -81,8 +87,8 @@ DisplacementOut = namedtuple("DisplacementOut", "d2")
 
 @lru_cache(maxsize=None)
 def build_body(DIM):
-    """Row i of the table: every j != i in the 3^DIM cells around i's with |x_ji| < r_c, in
-    cell-scan order; count[i] their number (may exceed the row's capacity: the caller
+    """Row i of the table: every j != i in the (2 SUB + 1)^DIM search cells around i's with
+    |x_ji| < r_c, in cell-scan order; count[i] their number (may exceed the row's capacity: the caller
     regrows).  Branch-free acceptance: each candidate is written at slot m and m advances only
     if it is inside, so the loop has no data-dependent branch to mispredict."""
     v = vector_ops(DIM)
@@ -99,16 +105,16 @@ def build_body(DIM):
         cx = coords[0, i]
         cy = coords[1, i]
         cz = coords[2, i] if DIM == 3 else 0
-        zr = 1 if DIM == 3 else 0
+        zr = SUB if DIM == 3 else 0
         for oz in range(-zr, zr + 1):
             kz = stencil_cell(cz + oz, nc[DIM - 1], per[DIM - 1]) if DIM == 3 else 0
             if kz < 0:
                 continue
-            for oy in range(-1, 2):
+            for oy in range(-SUB, SUB + 1):
                 ky = stencil_cell(cy + oy, nc[1], per[1])
                 if ky < 0:
                     continue
-                for ox in range(-1, 2):
+                for ox in range(-SUB, SUB + 1):
                     kx = stencil_cell(cx + ox, nc[0], per[0])
                     if kx < 0:
                         continue
@@ -167,8 +173,12 @@ class NeighbourList:
                 raise ValueError(
                     f"periodic box axis {a} of length {self.length[a]:g} is shorter than 3 cutoffs "
                     f"(radius + skin = {self.rc:g}); use a larger box or a smaller kernel")
+        # cells of radius + skin or more: the grid of the domain decomposition
         self.nc = np.maximum(nc, 1)
         self.inv_cs = self.nc / self.length
+        # the search grid: each of those cells cut into SUB^DIM, with a stencil SUB cells wide
+        self.nc_search = self.nc * SUB
+        self.inv_cs_search = self.nc_search / self.length
         self.cap = int(cap) if cap else 0
         self.nbr = backend.zeros((0, 0), dtype=np.int32)
         self.count = backend.zeros(0, dtype=np.int32)
@@ -179,7 +189,7 @@ class NeighbourList:
     def sort(self, x, key=None):
         """Cell permutation of the particles, within a cell by ``key`` (the particle ids; None:
         the index): (order, cell_start, coords)."""
-        return self.backend.sort_cells(x, self.lo, self.inv_cs, self.nc, key)
+        return self.backend.sort_cells(x, self.lo, self.inv_cs_search, self.nc_search, key)
 
     def build(self, x, key=None, sorted_data=None, rows: int | None = None) -> None:
         """Build the table from positions ``x`` (DIM, n), wrapped into the box, with neighbours
@@ -198,7 +208,7 @@ class NeighbourList:
                 self.nbr = be.empty((n, self.cap), dtype=np.int32)
                 self.count = be.empty(n, dtype=np.int32)
             be.launch(build_body(x.shape[0]), n,
-                      BuildIn(x, order, cell_start, coords, be.constant(self.nc),
+                      BuildIn(x, order, cell_start, coords, be.constant(self.nc_search),
                               be.constant(self.length), be.constant(self.per),
                               self.rc * self.rc), BuildOut(self.nbr, self.count))
             mx = int(be.max(self.count)) if n else 0

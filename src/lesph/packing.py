@@ -96,11 +96,13 @@ def pack(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1, tol: float = TO
     damping = packing_damping(zeta, dt)
     it = 0
     converged = False
+    start = np.arange(n)                 # start[k]: the random start's index of particle k
     for it in range(1, max_iter + 1):
         if not nl.valid(x):
             order = nl.reorder_and_build(x)
             x = backend.permute(x, order)
             u = backend.permute(u, order)
+            start = start[order]
         backend.launch(body, n, PackIn(*geometry(x, nl, h), V), out)
         residual, ke = _kick_drift(x, u, out.grad, dt, beta, damping, h)
         box.wrap(x)
@@ -112,7 +114,11 @@ def pack(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1, tol: float = TO
     if not nl.valid(x):
         nl.build(x)
     backend.launch(body, n, PackIn(*geometry(x, nl, h), V), out)
-    return Packing(x, h * backend.max_norm(out.grad), float(out.gamma.std()),
+    # returned in the order of the random start, so that which particle comes first (and gets
+    # id 0 in a case) does not depend on how the neighbour search numbers its cells
+    back = np.empty(n, dtype=np.int64)
+    back[start] = np.arange(n)
+    return Packing(x[:, back], h * backend.max_norm(out.grad), float(out.gamma.std()),
                    float(out.gamma.mean()), it, converged)
 
 
@@ -148,11 +154,18 @@ def cache_dir() -> Path:
     return Path(os.environ.get("LESPH_CACHE", Path.home() / ".cache" / "lesph")) / "packing"
 
 
+def cache_path(L_dx: int, dim: int = 2, seed: int = 1, tol: float = TOL,
+               max_iter: int = MAX_ITER) -> Path:
+    """The cache file of a packing (it exists once the packing has been made).  ``o2``: the
+    positions are stored in the order of the random start (earlier files, in the neighbour
+    search's cell order, are not read)."""
+    return cache_dir() / f"d{dim}_n{L_dx}_s{seed}_t{tol:g}_m{max_iter}_o2.npz"
+
+
 def packed_positions(L_dx: int, dim: int = 2, L: float = 1.0, seed: int = 1,
                      tol: float = TOL, max_iter: int = MAX_ITER) -> tuple[np.ndarray, dict]:
     """Packed positions (cached on disk) and the packing report."""
-    key = f"d{dim}_n{L_dx}_s{seed}_t{tol:g}_m{max_iter}"
-    path = cache_dir() / f"{key}.npz"
+    path = cache_path(L_dx, dim, seed, tol, max_iter)
     if path.exists():
         try:
             with np.load(path) as z:
