@@ -84,21 +84,63 @@ def device() -> dict:
             "python": sys.version.split()[0]}
 
 
+# the checks worth most, first (by node id, pytest runs them in this order): the two that need
+# no CPU compile (two runs bitwise, a bitwise restart), the 100-step ql_delta_les run against
+# the CPU, the one-RHS checks of ql_delta_les in 2D and 3D, then the sort and the reductions;
+# every other check of the file after these, in file order
+CHECKS_FIRST = ("test_two_runs_are_bitwise_identical", "test_restart_is_bitwise",
+                "test_run_equals_cpu[ql_delta_les-2]",
+                "test_one_rhs_equals_cpu_and_dense_reference[ql_delta_les-2]",
+                "test_one_rhs_equals_cpu_and_dense_reference[ql_delta_les-3]",
+                "test_cell_sort_and_table_equal_the_cpu[2]",
+                "test_cell_sort_and_table_equal_the_cpu[3]", "test_reductions")
+CHECKS_FILE = "tests/backends/cuda_checks.py"
+
+
+def ordered_checks(env) -> list[str]:
+    """The node ids of CHECKS_FILE, CHECKS_FIRST first (those that exist), then the rest."""
+    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p",
+                        "no:cacheprovider", "-o", "addopts=-m 'not slow'", CHECKS_FILE],
+                       cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    ids = [x.strip() for x in r.stdout.splitlines() if x.startswith(CHECKS_FILE + "::")]
+    first = [f"{CHECKS_FILE}::{t}" for t in CHECKS_FIRST if f"{CHECKS_FILE}::{t}" in ids]
+    return first + [t for t in ids if t not in first]
+
+
 def checks() -> dict:
+    """The CUDA checks in one pytest process, most valuable first, cut at a time limit; what
+    ran is reported whether or not the limit cut it (per-check outcomes from the -v lines,
+    the parity rows from parity.jsonl)."""
     report = OUT / "parity.jsonl"
     report.unlink(missing_ok=True)
     env = dict(os.environ, LESPH_CUDA_REPORT=str(report))
     if not SIM:
         env["LESPH_CUDA_CHECKS"] = "gpu"
     t = time.perf_counter()
+    ids = ordered_checks(env)
+    limit = max(60.0, min(300.0, left() - 150))
+    timed_out = False
     with open(OUT / "checks.log", "w") as logf:
-        r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-s", "-p", "no:cacheprovider",
-                            # one process (the GPU is one device), not the suite's workers
-                            "-o", "addopts=-m 'not slow'", "tests/backends/cuda_checks.py"],
-                           cwd=ROOT, env=env, stdout=logf, stderr=subprocess.STDOUT, timeout=max(60.0, min(240.0, left() - 110)))
-    lines = (OUT / "checks.log").read_text().strip().splitlines()
+        # one process (the GPU is one device), not the suite's workers
+        proc = subprocess.Popen([sys.executable, "-m", "pytest", "-v", "-p",
+                                 "no:cacheprovider", "-o", "addopts=-m 'not slow'", *ids],
+                                cwd=ROOT, env=env, stdout=logf, stderr=subprocess.STDOUT,
+                                start_new_session=True)
+        try:
+            rc = proc.wait(timeout=limit)
+        except subprocess.TimeoutExpired:
+            timed_out = True
+            os.killpg(proc.pid, 9)
+            rc = proc.wait()
+    text = (OUT / "checks.log").read_text(errors="replace")
+    outcome = {}
+    for line in text.splitlines():
+        for word in ("PASSED", "FAILED", "ERROR", "SKIPPED"):
+            if line.startswith(CHECKS_FILE + "::") and f" {word}" in line:
+                outcome[line.split(" ", 1)[0][len(CHECKS_FILE) + 2:]] = word
     worst: dict = {}
-    for row in (json.loads(x) for x in report.read_text().splitlines()) if report.exists() else ():
+    for row in (json.loads(x) for x in report.read_text().splitlines() if x.strip()) \
+            if report.exists() else ():
         if "rel" in row:
             k = f"{row['check']} | {row['scheme']} {row['dim']}D N={row['N']}"
             if row["rel"] >= worst.get(k, {"rel": -1.0})["rel"]:
@@ -106,9 +148,15 @@ def checks() -> dict:
         else:
             worst[f"{row['check']} | {row.get('scheme', '')} {row['dim']}D"] = {
                 k: v for k, v in row.items() if k not in ("check", "scheme", "dim")}
-    return {"returncode": r.returncode, "passed": r.returncode == 0,
-            "last_line": lines[-1] if lines else "", "process_wall_s": time.perf_counter() - t,
-            "worst": worst}
+    lines = text.strip().splitlines()
+    n_pass = sum(v == "PASSED" for v in outcome.values())
+    return {"returncode": rc, "timed_out": timed_out, "limit_s": limit,
+            "passed": rc == 0 and not timed_out, "checks": len(ids),
+            "ran": len(outcome), "n_passed": n_pass, "outcome": outcome,
+            "last_line": (f"cut at {limit:.0f} s: {n_pass} of {len(ids)} checks passed, "
+                          f"{len(outcome) - n_pass} failed" if timed_out
+                          else lines[-1] if lines else ""),
+            "process_wall_s": time.perf_counter() - t, "worst": worst}
 
 
 def bench() -> dict:
@@ -153,10 +201,17 @@ def cpu_ratio() -> dict:
 
 
 def decaying() -> dict:
+    import numba
     import numpy as np
 
+    from lesph.packing import cache_path
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
+    if not SIM and not cache_path(DECAY["L_dx"]).exists():
+        # packing 600^2 here would take the GPU's minutes on the CPU: it travels with the tree
+        return {"skipped": f"no packing of {DECAY['L_dx']}^2 at {cache_path(DECAY['L_dx'])} "
+                           f"(bash benchmarks/gpu/prepare.sh makes it)"}
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)    # cpu_ratio left it at 1
     p = resolve({"case": "decaying_turbulence", "decaying_turbulence":
                  {"L_dx": DECAY["L_dx"], "Re": 1e4}, "numerics": {"backend": "cuda"},
                  "time": {"t_end": DECAY["t_end"]}})
@@ -173,8 +228,11 @@ def decaying() -> dict:
             sim.record()
         if time.perf_counter() - last_log > 20:
             last_log = time.perf_counter()
-            log(f"  t = {sim.t:.4f}, {sim.step_count} steps, "
-                f"{(sim.step_count - steps0) / (last_log - t0):.1f} steps/s")
+            rate = (sim.step_count - steps0) / (last_log - t0)
+            log(f"  t = {sim.t:.4f}, {sim.step_count} steps, {rate:.1f} steps/s")
+            save_partial("decaying", {"L_dx": DECAY["L_dx"], "N": sim.state.n, "t": sim.t,
+                                      "steps": sim.step_count - steps0, "init_s": init_s,
+                                      "steps_per_s": rate})
     sim.backend.synchronize()
     wall = time.perf_counter() - t0
     sim.record()
@@ -212,7 +270,10 @@ def summary() -> str:
     if c:
         s += ["## Checks (tests/backends/cuda_checks.py)", "",
               f"{'PASSED' if c.get('passed') else 'FAILED'}: {c.get('last_line', c.get('error'))}"
-              f" ({c.get('wall_s', 0):.0f} s)", "", "| check | worst |", "|---|---|"]
+              f" ({c.get('wall_s', 0):.0f} s; {c.get('ran', '?')} of {c.get('checks', '?')} "
+              f"checks ran, limit {c.get('limit_s', 0):.0f} s)", ""]
+        s += [f"- {k}: {v}" for k, v in c.get("outcome", {}).items()]
+        s += ["", "| check | worst |", "|---|---|"]
         for k, v in c.get("worst", {}).items():
             s.append(f"| {k} | {v.get('rel', '') if 'rel' in v else v} "
                      f"{'(' + v['output'] + ')' if 'output' in v else ''} |")
@@ -250,6 +311,8 @@ def summary() -> str:
         s += ["## decaying_turbulence", ""]
         if dt.get("ok") is False:
             s.append(f"failed: {dt.get('error')}")
+        elif "skipped" in dt:
+            s.append(f"skipped: {dt['skipped']}")
         else:
             s.append(f"L/dx = {dt.get('L_dx')}, N = {dt.get('N')}, Re = 1e4: t = "
                      f"{dt.get('t', 0):.4f} of {dt.get('t_end')} in {dt.get('steps')} steps, "
@@ -277,9 +340,13 @@ def main() -> int:
     run_part("checks", checks)
     run_part("cpu_ratio", cpu_ratio)
     run_part("decaying", decaying)
-    log("done; " + ", ".join(f"{k}: {'ok' if v.get('ok') else 'FAILED'}"
-                             for k, v in results["parts"].items()))
-    return 0 if all(v.get("ok") for v in results["parts"].values()) else 1
+    # a part is good when it ran and, for the checks, every check passed within the cut
+    good = {k: bool(v.get("ok")) and v.get("passed", True) is not False
+            for k, v in results["parts"].items()}
+    word = {k: "ok" if g else "cut or failed" if results["parts"][k].get("ok") else "FAILED"
+            for k, g in good.items()}
+    log("done; " + ", ".join(f"{k}: {w}" for k, w in word.items()))
+    return 0 if all(good.values()) else 1
 
 
 if __name__ == "__main__":
