@@ -88,9 +88,9 @@ DisplacementOut = namedtuple("DisplacementOut", "d2")
 @lru_cache(maxsize=None)
 def build_body(DIM):
     """Row i of the table: every j != i in the (2 SUB + 1)^DIM search cells around i's with
-    |x_ji| < r_c, in cell-scan order; count[i] their number (may exceed the row's capacity: the caller
-    regrows).  Branch-free acceptance: each candidate is written at slot m and m advances only
-    if it is inside, so the loop has no data-dependent branch to mispredict."""
+    |x_ji| < r_c, in cell-scan order; count[i] their number (may exceed the row's capacity:
+    the caller regrows).  Branch-free acceptance: each candidate is written at slot m and m
+    advances only if it is inside, so the loop has no data-dependent branch to mispredict."""
     v = vector_ops(DIM)
     load, tup, disp, dot = v.load, v.tup, v.disp, v.dot
 

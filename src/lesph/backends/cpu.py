@@ -133,7 +133,7 @@ def launcher(body):
                     f(i, P, O, S)
 
     d = nb.njit(parallel=True)(run)
-    d._cache = _KeyedCache(run, body.key + ("|rows" if body.rows is not None else ""))
+    d._cache = _KeyedCache(run, body.key)
     return d
 
 
