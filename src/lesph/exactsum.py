@@ -90,45 +90,45 @@ def _accumulate(a):
     rows, n = a.shape
     nchunk = (n + CHUNK - 1) // CHUNK
     part = np.zeros((nchunk, rows, WIDTH), dtype=np.int64)
-    for c in nb.prange(nchunk):
+    # one task per (chunk, row): the rows of a small array still go to different threads
+    for task in nb.prange(nchunk * rows):
+        c = task // rows
+        r = task - c * rows
         p = part[c]
         bins = np.zeros(2048, dtype=np.int64)
         seen = np.zeros(2048, dtype=np.bool_)
         touched = np.empty(2048, dtype=np.int64)
-        for r in range(rows):
-            nt = 0
-            count = 0
-            for i in range(c * CHUNK, min(n, (c + 1) * CHUNK)):
-                bits = a[r, i]
-                e = (bits >> 52) & 0x7FF
-                m = bits & 0xFFFFFFFFFFFFF
-                if e == 0x7FF:                  # NaN or an infinity
-                    if m != 0:
-                        p[r, NAN] += 1
-                    elif bits < 0:
-                        p[r, NEG_INF] += 1
-                    else:
-                        p[r, POS_INF] += 1
-                    continue
-                if e == 0:                      # zero or subnormal: m 2^(1 - 1075)
-                    e = 1
-                else:                           # (2^52 + m) 2^(e - 1075)
-                    m |= 0x10000000000000
-                if bits < 0:
-                    m = -m
-                if not seen[e]:
-                    seen[e] = True
-                    touched[nt] = e
-                    nt += 1
-                bins[e] += m
-                count += 1
-                if count == FLUSH:
-                    _flush(p, r, bins, touched, nt)
-                    count = 0
-            _flush(p, r, bins, touched, nt)
-            for t in range(nt):
-                seen[touched[t]] = False
-        _normalise(p)
+        nt = 0
+        count = 0
+        for i in range(c * CHUNK, min(n, (c + 1) * CHUNK)):
+            bits = a[r, i]
+            e = (bits >> 52) & 0x7FF
+            m = bits & 0xFFFFFFFFFFFFF
+            if e == 0x7FF:                  # NaN or an infinity
+                if m != 0:
+                    p[r, NAN] += 1
+                elif bits < 0:
+                    p[r, NEG_INF] += 1
+                else:
+                    p[r, POS_INF] += 1
+                continue
+            if e == 0:                      # zero or subnormal: m 2^(1 - 1075)
+                e = 1
+            else:                           # (2^52 + m) 2^(e - 1075)
+                m |= 0x10000000000000
+            if bits < 0:
+                m = -m
+            if not seen[e]:
+                seen[e] = True
+                touched[nt] = e
+                nt += 1
+            bins[e] += m
+            count += 1
+            if count == FLUSH:
+                _flush(p, r, bins, touched, nt)
+                count = 0
+        _flush(p, r, bins, touched, nt)
+        _normalise(p[r:r + 1])
     out = np.zeros((rows, WIDTH), dtype=np.int64)
     for c in range(nchunk):                     # integer sums: exact in any order
         out += part[c]
@@ -162,9 +162,11 @@ def _round(acc) -> float:
         return math.inf
     if acc[NEG_INF]:
         return -math.inf
-    total = 0
-    for k in range(LIMBS - 1, -1, -1):
-        total = (total << BITS) + int(acc[k])
+    # the limbs below the top one are normalised into [0, 2^32): their bytes, little-endian,
+    # are the integer's; the top limb keeps the sign
+    low = int.from_bytes(np.ascontiguousarray(acc[:LIMBS - 1], dtype="<u4").tobytes(),
+                         "little")
+    total = (int(acc[LIMBS - 1]) << (BITS * (LIMBS - 1))) + low
     try:
         return total / (1 << BIAS)              # exactly rounded (CPython's int true division)
     except OverflowError:
