@@ -57,3 +57,30 @@ def test_bench_rejects_unknown_scheme(tmp_path):
                        capture_output=True, text=True, cwd=tmp_path)
     assert r.returncode == 2 and "unknown scheme 'nope'" in r.stderr
     assert not (tmp_path / "bench.json").exists()
+
+
+def test_bench_times_a_checkpointed_state_without_touching_its_run(tmp_path):
+    run = tmp_path / "run"
+    r = subprocess.run([sys.executable, "-m", "lesph", "run", "taylor_green", "--quiet",
+                        "--set", "taylor_green.L_dx=24", "--set", "taylor_green.start=lattice",
+                        "--set", "time.t_end=0.05", "--out", str(run)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    before = {p: p.read_bytes() for p in run.rglob("*") if p.is_file()}
+    out = tmp_path / "s.json"
+    r = subprocess.run([sys.executable, "-m", "lesph", "bench", "--state", str(run),
+                        "--scheme", "delta_sph", "--threads", "1", "--repeats", "1",
+                        "--json", str(out)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    (res,) = json.loads(out.read_text())["results"]
+    assert res["N"] == 576 and res["state"]["case"] == "taylor_green"
+    assert abs(res["state"]["t"] - 0.05) < 1e-12          # the last checkpoint's time
+    assert res["us_per_particle_step"] > res["us_per_particle_rhs"] > 0
+    assert {p: p.read_bytes() for p in run.rglob("*") if p.is_file()} == before
+
+
+def test_bench_state_must_be_a_run_with_a_checkpoint(tmp_path):
+    (tmp_path / "empty").mkdir()
+    r = subprocess.run([sys.executable, "-m", "lesph", "bench", "--state",
+                        str(tmp_path / "empty")], capture_output=True, text=True, cwd=tmp_path)
+    assert r.returncode == 2 and "--state" in r.stderr and "params.toml" in r.stderr

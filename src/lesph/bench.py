@@ -18,6 +18,7 @@ import os
 import resource
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -66,20 +67,61 @@ def _device_bytes_in_use() -> int:
     return int(used) if used == used else 0     # the simulator reports NaN
 
 
+def _state_params(run_dir: str, scheme: str, threads: int, backend: str) -> dict:
+    """The resolved parameters of the run in ``run_dir`` with this benchmark's scheme, thread
+    count and backend (no outputs, no end time)."""
+    from .config import load_toml
+    from .runconfig import resolve
+    raw = load_toml(Path(run_dir) / "params.toml")
+    if raw.get("scheme") != scheme:
+        raw.pop(raw.get("scheme"), None)        # the run's scheme settings
+        raw["scheme"] = scheme
+    raw.setdefault("numerics", {}).update({"threads": threads, "backend": backend})
+    raw.setdefault("time", {})["t_end"] = 1e3       # far beyond any state's time
+    return resolve(raw)
+
+
+def load_state(sim, run_dir: str) -> float:
+    """Put ``sim`` in the state of the last checkpoint of ``run_dir`` (read only: the run
+    directory is not touched), its neighbour table rebuilt where it was built; returns the
+    checkpoint's time."""
+    from .io import read_checkpoint
+    from .particles import Particles
+    cks = sorted((Path(run_dir) / "checkpoints").glob("ckpt_*.h5"),
+                 key=lambda p: int(p.stem.split("_")[1]))
+    if not cks:
+        raise RuntimeError(f"--state: {run_dir} has no checkpoint")
+    arrays, attrs = read_checkpoint(cks[-1])
+    be = sim.backend
+    sim.state = Particles(*(arrays[f] for f in Particles.FIELDS)).to(be)
+    sim.nlist.build(be.to_device(arrays["x_build"]), sim.state.id)
+    sim.t = float(attrs["t"])
+    sim.reschedule()
+    return sim.t
+
+
 def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
-            backend: str = "cpu") -> dict:
+            backend: str = "cpu", state: str | None = None) -> dict:
     """Timings for one size in this process (call in a fresh process for memory figures).
 
     On the CUDA backend the timers synchronise with the GPU (``Simulation.sync_timers``), the
     stage breakdown is GPU time from CUDA events, "other" is the rest of the step's wall time
     (host work and the GPU idle while the host prepares launches and reads reductions), and
-    the memory figure is GPU memory in use."""
+    the memory figure is GPU memory in use.
+
+    ``state``: a run directory whose last checkpoint is the state to time (its case and size;
+    ``L_dx`` and ``dim`` are then ignored), e.g. decaying turbulence in its turbulent phase,
+    which a perturbed lattice does not represent (particle clustering, locality)."""
     import time
 
     from .simulation import Simulation
     gpu = backend == "cuda"
     # compile everything on a tiny case first, then take the memory baseline
     t0 = time.perf_counter()
+    if state is not None:
+        from .cases import CASES
+        sp = _state_params(state, scheme, threads, backend)
+        dim = CASES[sp["case"]].setup(sp[sp["case"]]).dim
     warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim, backend))
     warm.initialise()
     warm.step()
@@ -87,10 +129,16 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
     compile_s = time.perf_counter() - t0
     del warm
     base = _device_bytes_in_use() if gpu else _rss_bytes()
-    sim = Simulation(_params(scheme, L_dx, threads, dim, backend))
+    if state is None:
+        sim = Simulation(_params(scheme, L_dx, threads, dim, backend))
+    else:
+        sim = Simulation(_state_params(state, scheme, threads, backend))
     sim.sync_timers = gpu
     sim.backend.timing = gpu
-    sim.initialise()
+    if state is None:
+        sim.initialise()
+    else:
+        t_state = load_state(sim, state)
     n = sim.state.n
     sim.step()
 
@@ -125,7 +173,9 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
     stages["other"] = t_step * us - sum(stages.values())
     peak = (_device_bytes_in_use() if gpu else _peak_bytes()) - base
     return {
-        "scheme": scheme, "dim": dim, "L_dx": L_dx, "N": n, "threads": sim.threads,
+        "scheme": scheme, "dim": dim, "L_dx": L_dx if state is None else None, "N": n,
+        "threads": sim.threads, "state": None if state is None else
+        {"run": str(state), "case": sim.params["case"], "t": t_state},
         "backend": sim.backend.describe(), "warm_up_compile_s": compile_s,
         "us_per_particle_rhs": t_rhs * us, "us_per_particle_step": t_step * us,
         "core_us_per_particle_rhs": t_rhs * us * sim.threads,
@@ -147,24 +197,31 @@ def _short(stage: str) -> str:
 
 
 def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 2,
-              plot_path: str | None = None, backend: str = "cpu") -> list[dict]:
+              plot_path: str | None = None, backend: str = "cpu",
+              state: str | None = None) -> list[dict]:
     """Run every (scheme, L/dx, threads) point in its own process; print a table, write the
-    JSON document and the cost-per-particle plot."""
+    JSON document and the cost-per-particle plot.  ``state``: time the last checkpoint of
+    that run directory instead (one point per scheme and thread count; ``sizes`` unused)."""
     import numba
     results = []
-    print(f"lesph bench: {dim}D Taylor-Green ({'8x8 array' if dim == 2 else '2^3 cells'}), "
-          f"Re 1e4, lattice perturbed by +-{PERTURB} dx; load average {os.getloadavg()[0]:.2f}")
+    if state is None:
+        what = (f"{dim}D Taylor-Green ({'8x8 array' if dim == 2 else '2^3 cells'}), Re 1e4, "
+                f"lattice perturbed by +-{PERTURB} dx")
+    else:
+        what = f"the last checkpoint of {state}"
+    print(f"lesph bench: {what}; load average {os.getloadavg()[0]:.2f}")
     print(f"{'scheme':>13} {'N':>8} {'thr':>3} {'us/p RHS':>9} {'us/p step':>9} "
           f"{'core-us/p RHS':>13} {'builds/step':>11} {'B/particle':>10}   stages (us/p/step)")
     for scheme in schemes:
-        for L_dx in sizes:
+        for L_dx in (sizes if state is None else [0]):
             for thr in threads:
                 thr = thr or numba.config.NUMBA_NUM_THREADS
                 cmd = [sys.executable, "-m", "lesph.bench", scheme, str(L_dx), str(thr),
-                       str(repeats), str(dim), backend]
+                       str(repeats), str(dim), backend] + ([str(state)] if state else [])
                 r = subprocess.run(cmd, capture_output=True, text=True)
                 if r.returncode != 0:
-                    raise RuntimeError(f"benchmark worker failed for {scheme}, L/dx={L_dx}: "
+                    where = f"L/dx={L_dx}" if state is None else f"the state of {state}"
+                    raise RuntimeError(f"benchmark worker failed for {scheme}, {where}: "
                                        f"{r.stderr.strip()}")
                 res = json.loads(r.stdout.strip().splitlines()[-1])
                 results.append(res)
@@ -178,7 +235,7 @@ def run_bench(schemes, sizes, threads, repeats: int, json_path: str, dim: int = 
     from .rundir import versions
     doc = {"benchmark": "lesph bench", "backend": backend, "dim": dim, "schemes": list(schemes),
            "repeats": repeats,
-           "perturb_dx": PERTURB, "versions": versions(), "results": results}
+           "perturb_dx": PERTURB, "state": state, "versions": versions(), "results": results}
     from .io import atomic_write_text
     atomic_write_text(json_path, json.dumps(doc, indent=2) + "\n")
     print(f"wrote {json_path}")
@@ -216,4 +273,5 @@ if __name__ == "__main__":
     scheme, L_dx, thr, rep, dim = (sys.argv[1], int(sys.argv[2]), int(sys.argv[3]),
                                    int(sys.argv[4]), int(sys.argv[5]))
     backend = sys.argv[6] if len(sys.argv) > 6 else "cpu"
-    print(json.dumps(measure(scheme, L_dx, thr, rep, dim, backend)))
+    state = sys.argv[7] if len(sys.argv) > 7 else None
+    print(json.dumps(measure(scheme, L_dx, thr, rep, dim, backend, state)))

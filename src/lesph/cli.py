@@ -68,8 +68,8 @@ def _parser() -> argparse.ArgumentParser:
                    "interpolated onto this run's particles, and from its time (steady flows)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
     b = sub.add_parser("bench", help="time the right-hand side and the step")
-    b.add_argument("--scheme", default="delta_sph",
-                   help="scheme, comma-separated schemes, or 'all' (default delta_sph)")
+    b.add_argument("--scheme", help="scheme, comma-separated schemes, or 'all' (default "
+                   "delta_sph; with --state, the run's own)")
     b.add_argument("--dim", type=int, default=2, choices=(2, 3),
                    help="2: 8x8 Taylor-Green array; 3: 3D Taylor-Green vortex (default 2)")
     b.add_argument("--sizes", default="150,300,600",
@@ -79,6 +79,9 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--backend", default="cpu", choices=("cpu", "cuda"),
                    help="where the kernels run (default cpu; cuda needs an NVIDIA GPU)")
     b.add_argument("--repeats", type=int, default=5, help="timed repetitions (median is kept)")
+    b.add_argument("--state", metavar="RUN_DIR", help="time the state of RUN_DIR's last "
+                   "checkpoint (its case and size; e.g. decaying turbulence in its turbulent "
+                   "phase) instead of the Taylor-Green lattice; --sizes and --dim are unused")
     b.add_argument("--json", default="bench.json", help="JSON output file")
     b.add_argument("--plot", help="cost-per-particle plot (PNG; default: the JSON name with "
                    ".png)")
@@ -251,7 +254,17 @@ def cmd_bench(args) -> int:
             return _fail(f"--threads: expected positive integers or 'all', got {t!r}")
     if args.repeats < 1:
         return _fail("--repeats: must be >= 1")
+    if args.state is not None:
+        d = Path(args.state)
+        if not (d / "params.toml").is_file():
+            return _fail(f"--state: {d} is not a lesph run directory (no params.toml)")
+        if not list((d / "checkpoints").glob("ckpt_*.h5")):
+            return _fail(f"--state: {d} has no checkpoint in {d / 'checkpoints'}")
+        if args.scheme is None:
+            from .config import load_toml
+            args.scheme = load_toml(d / "params.toml").get("scheme", "delta_sph")
     from .schemes import SCHEMES
+    args.scheme = args.scheme or "delta_sph"
     schemes = sorted(SCHEMES) if args.scheme == "all" else args.scheme.split(",")
     for s in schemes:
         if s not in SCHEMES:
@@ -266,7 +279,7 @@ def cmd_bench(args) -> int:
     plot = args.plot or str(Path(args.json).with_suffix(".png"))
     try:
         run_bench(schemes, sizes, threads, args.repeats, args.json, args.dim, plot,
-                  args.backend)
+                  args.backend, args.state)
     except (RuntimeError, OSError) as e:
         return _fail(str(e))
     return 0
