@@ -74,3 +74,54 @@ def test_health_reports_the_first_bad_particle():
     u[0, 1] = np.nan                           # non-finite beats everything
     u[1, 2] = np.inf
     assert d.first_bad_particle(x, u, rho, pid, 1.0, 0.2, box)[0] == 13
+
+
+def test_mode_energy_of_a_taylor_green_field_with_known_perturbations():
+    """u = U (sin kx cos ky, -cos kx sin ky) + eps (cos(kx + ky), 0) + eta (0, sin 2kx) on a
+    lattice (discrete Fourier orthogonality: the quadrature is exact), rho = 2: the modes
+    +-(k, k), +-(k, -k) hold 1/2 rho A (U^2/2 + eps^2/2) -- the TG field and the eps part, which
+    lies on the wave vector (k, k), not the eta part at (2k, 0) -- while E_K also holds
+    1/2 rho A eta^2/2."""
+    n, L, U, eps, eta, rho0 = 64, 1.0, 1.5, 0.3, 0.2, 2.0
+    x, dx = lattice(n)
+    k = 8 * np.pi / L
+    u = np.vstack([U * np.sin(k * x[0]) * np.cos(k * x[1]) + eps * np.cos(k * (x[0] + x[1])),
+                   -U * np.cos(k * x[0]) * np.sin(k * x[1]) + eta * np.sin(2 * k * x[0])])
+    N = x.shape[1]
+    rho = np.full(N, rho0)
+    m = rho * dx * dx
+    d = Diagnostics(BE, 2)
+    E = d.mode_energy(x, u, rho, m, None, ((k, k), (k, -k)), L * L)
+    want = 0.5 * rho0 * L * L * (U * U / 2 + eps * eps / 2)
+    assert abs(E / want - 1) < 1e-13
+    E_K = d.summary(u, rho, m, rho0, 10.0)["E_K"]
+    assert abs(E_K - want - 0.5 * rho0 * L * L * eta * eta / 2) < 1e-12 * E_K
+    # a field with none of its energy in those modes
+    assert d.mode_energy(x, u * 0 + np.vstack([eta * np.sin(2 * k * x[0]), 0 * x[0]]), rho, m,
+                         None, ((k, k), (k, -k)), L * L) < 1e-28
+
+
+def test_mode_energy_of_the_3d_taylor_green_start_equals_its_kinetic_energy():
+    """u = U (sin kx cos ky cos kz, -cos kx sin ky cos kz, 0): every bit of E_K = rho0 U^2 L^3/8
+    is in the eight modes (+-k, +-k, +-k), on a lattice to round-off; wall particles (kind 1)
+    count for nothing."""
+    from lesph.cases import taylor_green_3d as tg3
+    n, U, rho0 = 16, 0.7, 1.3
+    dx = 1.0 / n
+    g = (np.arange(n) + 0.5) * dx
+    x = np.vstack([a.ravel() for a in np.meshgrid(g, g, g, indexing="ij")])
+    k = 2 * np.pi
+    u = np.vstack([U * np.sin(k * x[0]) * np.cos(k * x[1]) * np.cos(k * x[2]),
+                   -U * np.cos(k * x[0]) * np.sin(k * x[1]) * np.cos(k * x[2]),
+                   np.zeros(x.shape[1])])
+    rho = np.full(x.shape[1], rho0)
+    K = tg3.wavevectors({"cells": 2, "L": 1.0})
+    d = Diagnostics(BE, 3)
+    E = d.mode_energy(x, u, rho, rho * dx ** 3, None, K, 1.0)
+    assert abs(E / (rho0 * U * U / 8) - 1) < 1e-13
+    # the same particles plus as many wall particles with any velocity: the same energy
+    x2, u2 = np.hstack([x, x]), np.hstack([u, 5 * np.ones_like(u)])
+    kind = np.r_[np.zeros(x.shape[1], np.int64), np.ones(x.shape[1], np.int64)]
+    rho2 = np.r_[rho, rho]
+    E2 = d.mode_energy(x2, u2, rho2, rho2 * dx ** 3, kind, K, 1.0)
+    assert abs(E2 / E - 1) < 1e-13

@@ -8,7 +8,8 @@ so every figure is bitwise independent of the thread count.
     Z   = 1/2 sum_i V_i |omega_i|^2,  omega from the renormalised velocity gradient  [§9.1]
 
 and the probes a case may ask for [§11.6]: the pressure at a point, as the Shepard interpolation
-of the fluid's pressure, and the fluid's furthest extent along an axis (a surge front).
+of the fluid's pressure, the fluid's furthest extent along an axis (a surge front), and the
+kinetic energy held by a set of Fourier modes of u (E_TG, [§9.4]).
 """
 
 from __future__ import annotations
@@ -37,6 +38,8 @@ ProbeIn = namedtuple("ProbeIn", "x rho m kind point rho0 c0 h norm", module=__na
 ProbeOut = namedtuple("ProbeOut", "num den")
 ExtentIn = namedtuple("ExtentIn", "x kind axis", module=__name__)
 ExtentOut = namedtuple("ExtentOut", "s")
+ModesIn = namedtuple("ModesIn", "x u rho m kind K", module=__name__)
+ModesOut = namedtuple("ModesOut", "s m_fluid")
 VolumeIn = namedtuple("VolumeIn", "m rho", module=__name__)
 VolumeOut = namedtuple("VolumeOut", "V")
 VorticityIn = inputs("VorticityIn", "u V kind", __name__)
@@ -116,6 +119,43 @@ def extent_body(DIM):
         O.s[i] = P.x[P.axis, i] if P.kind[i] == FLUID else -math.inf
 
     return extent
+
+
+@lru_cache(maxsize=None)
+def modes_body(DIM):
+    """Per-particle terms of the Fourier sums S_k = sum_f V_f u_f exp(-i k . x_f) of the fluid
+    at the wave vectors K[q] (q = 0 .. nk-1): s[(2q) DIM + a] = V u_a cos(k . x) and
+    s[(2q + 1) DIM + a] = -V u_a sin(k . x) (the real and imaginary parts of component a), and
+    m_fluid = m of fluid particles (0 on walls); V_f = m_f / rho_f."""
+
+    @body(f"DIM={DIM}", stage="diagnostics.modes")
+    def modes(i, P, O):
+        fluid = P.kind[i] == FLUID
+        V = particle_volume_i(P.m[i], P.rho[i]) if fluid else 0.0
+        O.m_fluid[i] = P.m[i] if fluid else 0.0
+        for q in range(P.K.shape[0]):
+            phase = 0.0
+            for a in range(DIM):
+                phase += P.K[q, a] * P.x[a, i]
+            c = V * math.cos(phase)
+            sn = -V * math.sin(phase)
+            for a in range(DIM):
+                O.s[2 * q * DIM + a, i] = c * P.u[a, i]
+                O.s[(2 * q + 1) * DIM + a, i] = sn * P.u[a, i]
+
+    return modes
+
+
+def mode_energy_from_sums(S, M: float, volume: float) -> float:
+    """E_modes = (M / A) sum_{k in K} |S_k|^2 (J; J/m in 2D)   [docs/physics.md §9.4].
+
+    S: the sums S_k (real and imaginary parts of every component, as :func:`modes_body` lays
+    them out), one k of each pair +-k (u is real: S_-k = conj S_k, hence no factor 1/2); M the
+    fluid's mass, A the box volume.  By Parseval, 1/2 rho_bar A sum over +-K of |u_hat_k|^2 with
+    u_hat_k = S_k / A and the mean density rho_bar = M / A: for a field made of these modes
+    alone it equals E_K (1/2 sum m |u|^2) to the quadrature's error."""
+    S = np.asarray(S, dtype=float)
+    return float(M / volume * np.dot(S, S))
 
 
 @lru_cache(maxsize=None)
@@ -209,7 +249,8 @@ class Diagnostics:
                  "volume": lambda: VolumeOut(be.empty(n)),
                  "potential": lambda: PotentialOut(be.empty(n)),
                  "probe": lambda: ProbeOut(be.empty(n), be.empty(n)),
-                 "extent": lambda: ExtentOut(be.empty(n))}[kind]()
+                 "extent": lambda: ExtentOut(be.empty(n)),
+                 "modes": lambda: ModesOut(be.empty((2 * d * self._nk, n)), be.empty(n))}[kind]()
             self._arrays[kind] = a
         return a
 
@@ -264,6 +305,23 @@ class Diagnostics:
         o = self._work("extent", n)
         be.launch(extent_body(self.dim), halo.owned(n), ExtentIn(x, kind, axis), o)
         return float(halo.max(o.s))
+
+    def mode_energy(self, x, u, rho, m, kind, K, volume: float) -> float:
+        """The kinetic energy the fluid holds in the Fourier modes +-k, k in K (a sequence of
+        wave vectors, one of each +- pair, rad/m), by direct quadrature over the particles
+        with their volumes V = m / rho; ``volume``: the box's (m^3; m^2 in 2D)
+        [docs/physics.md §9.4]."""
+        be, halo = self.backend, self.halo
+        n = x.shape[1]
+        K = np.asarray(K, dtype=np.float64).reshape(-1, self.dim)
+        if getattr(self, "_nk", None) != K.shape[0]:
+            self._nk = K.shape[0]
+            self._arrays.pop("modes", None)
+        o = self._work("modes", n)
+        be.launch(modes_body(self.dim), halo.owned(n),
+                  ModesIn(x, u, rho, m, self._kinds(kind, n), be.constant(K)), o)
+        S = be.to_host(halo.sum(o.s, axis=1))
+        return mode_energy_from_sums(S, float(halo.sum(o.m_fluid)), volume)
 
     def first_bad_particle(self, x, u, rho, pid, rho0, band, box):
         """The worst unhealthy particle, of every process's, as (id, position, reason): the

@@ -321,19 +321,24 @@ class Simulation:
 
     @cached_property
     def probes(self) -> dict:
-        """The case's probes, by series column: ("pressure", point) or ("extent", axis, offset)
-        [docs/physics.md §11.6]; none unless the case defines ``probes(params, setup)``."""
+        """The case's probes, by series column: ("pressure", point), ("extent", axis, offset)
+        [docs/physics.md §11.6] or ("modes", wave vectors) [§9.4]; none unless the case
+        defines ``probes(params, setup)``."""
         make = getattr(self.case, "probes", None)
         return make(self.case_params, self.setup) if make is not None else {}
 
     def probe_values(self) -> list[float]:
-        """The probes' values in the current state (Pa for a pressure, m for an extent)."""
+        """The probes' values in the current state (Pa for a pressure, m for an extent, J (J/m
+        in 2D) for the energy of modes)."""
         st, s, d = self.state, self.setup, self.diagnostics
         out = []
         for spec in self.probes.values():
             if spec[0] == "pressure":
                 out.append(d.point_pressure(st.x, st.rho, st.m, st.kind, spec[1], s.rho0, s.c0,
                                             s.h))
+            elif spec[0] == "modes":
+                out.append(d.mode_energy(st.x, st.u, st.rho, st.m, st.kind, spec[1],
+                                         s.box.volume))
             else:
                 _, axis, offset = spec
                 out.append(d.extent(st.x, st.kind, axis) + offset)

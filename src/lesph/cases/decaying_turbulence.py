@@ -52,3 +52,9 @@ def setup(params: dict) -> Setup:
 
 def particles(params: dict, setup: Setup) -> Particles:
     return taylor_green.particles(_tg(params), setup)
+
+
+def probes(params: dict, setup: Setup) -> dict:
+    """``E_TG``: the energy still in the array's modes; the transition to turbulence is its
+    fall below E_K."""
+    return taylor_green.probes(_tg(params), setup)

@@ -111,6 +111,19 @@ def exact(params: dict, setup: Setup, x: np.ndarray, t: float):
     return u, p
 
 
+def wavevectors(params: dict) -> tuple[tuple[float, ...], ...]:
+    """The wave vectors of the initial field, one of each +- pair: (k, k) and (k, -k)."""
+    k = wavenumber(params)
+    return ((k, k), (k, -k))
+
+
+def probes(params: dict, setup: Setup) -> dict:
+    """``E_TG``: the kinetic energy held by the initial Taylor-Green modes (J/m; equal to E_K
+    while the array is intact, below it once energy has left those modes) [docs/physics.md
+    §9.4]."""
+    return {"E_TG": ("modes", wavevectors(params))}
+
+
 def exact_umax(params: dict, setup: Setup, t):
     """max |u| = U exp(-2 nu k^2 t) (t a number or an array)."""
     k = wavenumber(params)

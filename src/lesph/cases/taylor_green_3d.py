@@ -68,6 +68,18 @@ def initial(params: dict, setup: Setup, x: np.ndarray):
     return u, p
 
 
+def wavevectors(params: dict) -> tuple[tuple[float, ...], ...]:
+    """The wave vectors of the initial field, one of each +- pair: (k, +-k, +-k)."""
+    k = wavenumber(params)
+    return tuple((k, sy * k, sz * k) for sy in (1, -1) for sz in (1, -1))
+
+
+def probes(params: dict, setup: Setup) -> dict:
+    """``E_TG``: the kinetic energy held by the initial modes (J; E_K at t = 0, falling below
+    it as vortex stretching moves energy to other modes) [docs/physics.md §9.4]."""
+    return {"E_TG": ("modes", wavevectors(params))}
+
+
 def initial_kinetic_energy(params: dict, setup: Setup) -> float:
     """E_K(0) = rho0 U^2 L^3 / 8 (the mean of |u|^2 is U^2 / 4)."""
     return setup.rho0 * params["U"] ** 2 * params["L"] ** 3 / 8.0
