@@ -27,6 +27,20 @@ def test_equals_fsum_and_ignores_order_and_splits(seed):
     assert to_float(combine([accumulate(p) for p in parts])) == ref
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_accumulators_added_as_integers_round_exactly(seed):
+    """Accumulators summed limb by limb without carrying (as MPI's Allreduce of the ranks'
+    partial accumulators does) still round to the exact sum; negative totals included."""
+    rng = np.random.default_rng(seed)
+    parts = [wide(rng, 1000) - (seed * 1e3 if k == 0 else 0.0) for k in range(7)]
+    raw = np.sum([accumulate(p) for p in parts], axis=0)
+    assert (raw[:-3] >= 1 << 32).any() or (raw[:-3] < 0).any() or seed > 0
+    assert to_float(raw) == math.fsum(np.concatenate(parts))
+    rows = rng.normal(size=(4, 3, 500))                  # stacks of accumulators, rows per part
+    raw = np.sum([accumulate(r) for r in rows], axis=0)
+    assert to_float(raw).tolist() == [math.fsum(rows[:, k].ravel()) for k in range(3)]
+
+
 def test_many_values_of_one_exponent_flush_without_overflow():
     """More than FLUSH values of the largest mantissa in one exponent bin."""
     a = np.full(5 * FLUSH + 3, np.nextafter(2.0, 0.0))

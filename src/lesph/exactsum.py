@@ -162,11 +162,13 @@ def _round(acc) -> float:
         return math.inf
     if acc[NEG_INF]:
         return -math.inf
-    # the limbs below the top one are normalised into [0, 2^32): their bytes, little-endian,
-    # are the integer's; the top limb keeps the sign
-    low = int.from_bytes(np.ascontiguousarray(acc[:LIMBS - 1], dtype="<u4").tobytes(),
-                         "little")
-    total = (int(acc[LIMBS - 1]) << (BITS * (LIMBS - 1))) + low
+    # carried into [0, 2^32) below the top limb (accumulators added as integers, e.g. over MPI
+    # ranks, are not), those limbs' bytes, little-endian, are the integer's; the top limb keeps
+    # the sign
+    limbs = np.array(acc[:LIMBS], dtype=np.int64).reshape(1, LIMBS)
+    _normalise(limbs)
+    low = int.from_bytes(limbs[0, :LIMBS - 1].astype("<u4").tobytes(), "little")
+    total = (int(limbs[0, LIMBS - 1]) << (BITS * (LIMBS - 1))) + low
     try:
         return total / (1 << BIAS)              # exactly rounded (CPython's int true division)
     except OverflowError:
