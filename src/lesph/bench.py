@@ -95,7 +95,7 @@ def load_state(sim, run_dir: str) -> float:
     be = sim.backend
     sim.state = Particles(*(arrays[f] for f in Particles.FIELDS)).to(be)
     sim.nlist.build(be.to_device(arrays["x_build"]), sim.state.id)
-    sim.t = float(attrs["t"])
+    sim.t, sim.dt = float(attrs["t"]), float(attrs["dt"])
     sim.reschedule()
     return sim.t
 

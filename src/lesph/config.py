@@ -103,9 +103,10 @@ NUMERICS = {
     "backend": Param(str, "cpu", "where the particles live and the kernels run (lesph.backends)",
                      choices=("cpu", "cuda")),
     "threads": Param(int, 0, "worker threads (0 = all cores)", lo=0),
-    # 0.5: as fast per step as 1.0 with the vectorised pair loops, and a 1.5x smaller table
-    # (benchmarks/README.md, "skin")
-    "neighbour_skin": Param(float, 0.5, "Verlet skin in units of dx (0 = rebuild the list at "
+    # 0.7: at the default Ma = 0.1 a particle moves up to ~0.28 dx per step, so a table of
+    # skin/2 = 0.35 dx lasts a step and is rebuilt, with the particles reordered, at the step's
+    # start; 0.5 expires inside every step (docs/numerics.md, "Neighbour table")
+    "neighbour_skin": Param(float, 0.7, "Verlet skin in units of dx (0 = rebuild the list at "
                             "every right-hand side)", lo=0.0, hi=4.0),
     "rho_band": Param(float, 0.2, "blow-up if |rho/rho0 - 1| exceeds this", lo=0.0,
                       lo_open=True, hi=1.0),

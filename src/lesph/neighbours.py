@@ -44,7 +44,7 @@ SUB = 2
 
 # initial row capacity: the expected count in the cutoff disc or sphere times CAP_MARGIN plus
 # CAP_EXTRA; an overflowing build regrows to REGROW times the largest row plus CAP_EXTRA / 2
-CAP_MARGIN = 1.3
+CAP_MARGIN = 1.15
 CAP_EXTRA = 8
 REGROW = 1.2
 
@@ -231,13 +231,15 @@ class NeighbourList:
                    sorted_data=(be.arange(n), cell_start, be.permute(coords, order)))
         return order
 
-    def valid(self, x) -> bool:
-        """True while every particle is within skin/2 of where the table was built."""
+    def valid(self, x, ahead: float = 0.0) -> bool:
+        """True while every particle is within skin/2 - ``ahead`` of where the table was built
+        (``ahead``: a distance the particles are still to move on this table, m)."""
         if self.x_build is None or self.x_build.shape != x.shape:
             return False
-        if self.skin == 0.0:
+        reach = 0.5 * self.skin - ahead
+        if reach <= 0.0:
             return False
-        return self.max_displacement2(x, self.x_build) < (0.5 * self.skin) ** 2
+        return self.max_displacement2(x, self.x_build) < reach * reach
 
     def max_displacement2(self, x, x0) -> float:
         """max_i |x_i - x0_i|^2 (minimum image) over the owned particles of every process."""

@@ -42,6 +42,15 @@ SERIES_BASE = ["t", "step", "dt", "dt_limit", "E_K", "E_C", "E_P"]
 # a time step below this fraction of t_end means the run has stalled
 DT_COLLAPSE = 1e-12
 
+# The table is rebuilt at a step's start (with the particles reordered by cell) when it would
+# not last the step: when the particles, moved on by LOOKAHEAD max|u| dt (the last step's dt),
+# would pass skin/2.  A table that expires at a later stage is rebuilt there, in the storage
+# order of the step, and a run whose tables always expired mid-step would never reorder: its
+# neighbours drift apart in memory as the flow mixes (decaying turbulence at L/dx = 600: +68 %
+# per step by tU/L = 2.6).  The margin covers the shifting velocity and the acceleration over a
+# step; a step it does not cover still rebuilds mid-step.
+LOOKAHEAD = 1.25
+
 
 class Simulation:
     """One run: built from resolved parameters (see :func:`lesph.runconfig.resolve`).
@@ -211,6 +220,14 @@ class Simulation:
             self.backend.synchronize()
         self.timers["neighbours"] += time.perf_counter() - t0
 
+    def _table_lasts_step(self) -> bool:
+        """Whether the neighbour table stays valid through the coming step, judged from the
+        state and the last step's dt (:data:`LOOKAHEAD`); the same on every rank."""
+        ahead = 0.0
+        if self.dt > 0.0:
+            ahead = LOOKAHEAD * self.halo.max_norm(self.state.u) * self.dt
+        return self.nlist.valid(self.state.x, ahead)
+
     def _halo_for_build(self, x) -> None:
         """Under MPI, before a table is built on positions x: refuse the build if a particle
         has moved farther since the migration than the halo covers, and bring the halo's
@@ -259,7 +276,7 @@ class Simulation:
                 self.nlist.max_displacement2(self.state.x, self.halo.x_mig)):
             self.migrate()
         st = self.state
-        fresh = not self.nlist.valid(st.x)
+        fresh = not self._table_lasts_step()
         self.timers["neighbours"] += time.perf_counter() - t0
         if fresh:
             self._rebuild()
@@ -350,7 +367,7 @@ class Simulation:
 
     def valid_table(self) -> None:
         # the next step would rebuild here too, so this keeps runs and restarts identical
-        if not self.nlist.valid(self.state.x):
+        if not self._table_lasts_step():
             self._rebuild()
 
     def record(self) -> None:
