@@ -3,14 +3,15 @@
 # `git worktree add ../base 16cf9fe`) and of this one, in interleaved rounds (old, new, old,
 # new, ...) in one command, so that both sides see the same machine and load.  2D at
 # N = 360 000 (L/dx = 600) for every scheme, 3D ql_delta_les at 64^3, each on 1 and 2 threads.
-# Raw JSON in benchmarks/results/speed_ab/, the table by benchmarks/speed_ab_table.py.
+# Raw JSON in benchmarks/results/speed_ab/ (or $SPEED_AB_OUT), the table by
+# benchmarks/speed_ab_table.py.
 #
 #     bash benchmarks/speed_ab.sh ../base [ROUNDS]     # venv active; ~14 min a round
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OLD=$(cd "${1:?usage: bash benchmarks/speed_ab.sh OLD_TREE [ROUNDS]}" && pwd)
 ROUNDS=${2:-2}
-R=benchmarks/results/speed_ab
+R=${SPEED_AB_OUT:-benchmarks/results/speed_ab}
 mkdir -p "$R"
 uptime
 for k in $(seq 1 "$ROUNDS"); do

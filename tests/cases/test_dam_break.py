@@ -1,5 +1,6 @@
 """The dam-break case: its probes against an independent evaluation, a short collapse, bad input."""
 
+import math
 import numpy as np
 import pytest
 
@@ -75,7 +76,10 @@ def test_collapse_keeps_mass_and_closes_the_budget(scheme):
     validation measures it against the energy dissipated over a whole run.)"""
     sim = column(scheme)
     st = sim.state
-    m0, xw0 = st.m.sum(), st.x[:, st.kind != FLUID].copy()
+    def walls(st):          # wall positions by particle id (storage is reordered by cell)
+        w = st.kind != FLUID
+        return st.x[:, w][:, np.argsort(st.id[w])]
+    m0, xw0 = math.fsum(st.m), walls(st).copy()
     t_end = 0.6 * dam_break.scales(sim.case_params)["t"]
     sim.record()
     while sim.t < t_end:
@@ -83,8 +87,8 @@ def test_collapse_keeps_mass_and_closes_the_budget(scheme):
     sim.record()
     cols = sim.series_columns()
     first, last = (dict(zip(cols, r)) for r in (sim.series[0], sim.series[-1]))
-    assert st.m.sum() == m0
-    np.testing.assert_array_equal(sim.state.x[:, sim.state.kind != FLUID], xw0)
+    assert math.fsum(st.m) == m0          # (reordered by cell at rebuilds: an exact sum)
+    np.testing.assert_array_equal(walls(sim.state), xw0)
     assert last["E_K"] > 0.1 * (first["E_P"] - last["E_P"])
     lost = first["E_P"] - last["E_P"] - last["E_K"]
     assert lost > 0

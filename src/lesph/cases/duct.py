@@ -12,9 +12,9 @@ its own rate nu k_mn^2)::
 whose centreline speed tends to U = 0.07367 F H^2 / nu; the slowest mode relaxes on
 H^2 / (2 pi^2 nu) = 0.05 H^2 / nu.  The sound speed follows Morris et al.'s rule, as the plane
 channel's: c0 = 10 max(U, sqrt(F H), sqrt(nu U / H)).  Defaults: H = 1 mm, nu = 1e-6 m^2/s,
-F = 1e-4 m/s^2 (Re = U H / nu = 0.0074), H/dx = 20, a periodic strip ``length_dx`` = 14
-particles long (three neighbour cells), to t = 0.1 H^2/nu (two relaxation times): about 11 000
-particles.
+F = 1e-4 m/s^2 (Re = U H / nu = 0.0074), H/dx = 20, a periodic strip ``length_dx`` = 15
+particles long (three neighbour cells of R + skin), to t = 0.1 H^2/nu (two relaxation times):
+about 12 000 particles.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ DOC = "start-up of laminar flow in a square duct (3D, no-slip walls), against th
 PARAMS = {
     "H_dx": Param(int, 20, "duct side H / dx", lo=4, hi=1000),
     "H": Param(float, 1e-3, "duct side H (m)", lo=1e-9, hi=1e6),
-    "length_dx": Param(int, 14, "duct length along x in particles (periodic)", lo=1, hi=100000),
+    "length_dx": Param(int, 15, "duct length along x in particles (periodic)", lo=1, hi=100000),
     "F": Param(float, 1e-4, "body force per unit mass along x (m/s^2)", lo=0.0, lo_open=True),
     "nu": Param(float, 1e-6, "kinematic viscosity (m^2/s)", lo=0.0, lo_open=True),
     "rho0": Param(float, 1000.0, "reference density (kg/m^3)", lo=0.0, lo_open=True),
