@@ -161,7 +161,9 @@ def case_params(backend, name, dim, **over):
         case = "taylor_green_3d"
         tg = {"L_dx": 32 if GPU else 14}
     raw = {"case": case, "scheme": name, case: tg,
-           "numerics": {"backend": backend, "threads": 0},
+           # 14^3 on the simulator needs the 0.5 dx skin (three cells of R + skin)
+           "numerics": {"backend": backend, "threads": 0} | (
+               {} if GPU or dim == 2 else {"neighbour_skin": 0.5}),
            "time": {"max_steps": over.pop("steps", 100 if GPU else 5)}}
     for k, v in over.items():
         sec, key = k.split("__")
