@@ -43,25 +43,11 @@ def test_inputs_not_modified_and_first_rates_reused():
 
 def test_stage_updates_round_as_written():
     """The state updates are compiled without fast-math: y + a k rounds exactly as NumPy
-    (no fused multiply-add), so the integrated state does not depend on the compiler; x, u
-    and rho are updated in one launch, each from its own rate."""
+    (no fused multiply-add), so the integrated state does not depend on the compiler."""
     rng = np.random.default_rng(0)
-    y0 = (rng.normal(size=(2, 1000)), rng.normal(size=(2, 1000)), rng.normal(size=1000))
-    k = tuple(rng.normal(size=a.shape) for a in y0)
+    x = rng.normal(size=(2, 1000))
+    k = rng.normal(size=(2, 1000))
     rk = RK4(BE)
-    y = tuple(np.empty_like(a) for a in y0)
-    rk._update(y, y0, 0.1234567, k)
-    for got, a, r in zip(y, y0, k):
-        assert np.array_equal(got, a + 0.1234567 * r)
-
-
-def test_stage_update_may_read_the_array_it_writes_next():
-    """dx/dt may be the stage velocity array itself (dx/dt = u): the update writes x from it
-    before overwriting it with the new u."""
-    rng = np.random.default_rng(1)
-    x, u, rho = rng.normal(size=(2, 50)), rng.normal(size=(2, 50)), rng.normal(size=50)
-    us, du, drho = rng.normal(size=(2, 50)), rng.normal(size=(2, 50)), rng.normal(size=50)
-    xs, rs = np.empty_like(x), np.empty_like(rho)
-    want_x, want_u = x + 0.5 * us, u + 0.5 * du
-    RK4(BE)._update((xs, us, rs), (x, u, rho), 0.5, (us, du, drho))
-    assert np.array_equal(xs, want_x) and np.array_equal(us, want_u)
+    y = np.empty_like(x)
+    rk._update(y, x, 0.1234567, k)
+    assert np.array_equal(y, x + 0.1234567 * k)

@@ -14,25 +14,17 @@ from functools import lru_cache
 
 from .gather import body
 
-UpdateIn = namedtuple("UpdateIn", "x0 u0 rho0 a kx ku krho", module=__name__)
-UpdateOut = namedtuple("UpdateOut", "x u rho")
+UpdateIn = namedtuple("UpdateIn", "y0 a k", module=__name__)
+UpdateOut = namedtuple("UpdateOut", "y")
 
 
 @lru_cache(maxsize=None)
 def update_body():
-    """y[:, q] = y0[:, q] + a k[:, q] for the three integrated fields y = (x, u, rho) of
-    particle q in one launch (y may be y0: the in-place y += a k).  x is written before u: a
-    scheme's dx/dt may be the very array u is written to (dx/dt = u at a stage state), and
-    particle q's update reads only q's values."""
+    """y[q] = y0[q] + a k[q] over flat arrays (y may be y0: the in-place y += a k)."""
 
     @body(stage="integrators.update")
     def update(q, P, O):
-        a = P.a
-        for c in range(P.x0.shape[0]):
-            O.x[c, q] = P.x0[c, q] + a * P.kx[c, q]
-        for c in range(P.u0.shape[0]):
-            O.u[c, q] = P.u0[c, q] + a * P.ku[c, q]
-        O.rho[q] = P.rho0[q] + a * P.krho[q]
+        O.y[q] = P.y0[q] + P.a * P.k[q]
 
     return update
 
@@ -64,8 +56,9 @@ class RK4:
         return self._stage
 
     def _update(self, y, y0, a, k) -> None:
-        """y = y0 + a k for the triples (x, u, rho), elementwise."""
-        self.backend.launch(update_body(), y[2].shape[0], UpdateIn(*y0, a, *k), UpdateOut(*y))
+        """y = y0 + a k, elementwise (flat views of contiguous arrays)."""
+        y, y0, k = y.reshape(-1), y0.reshape(-1), k.reshape(-1)
+        self.backend.launch(update_body(), y.shape[0], UpdateIn(y0, a, k), UpdateOut(y))
 
     def step(self, x, u, rho, dt, rhs, wrap, first_rates=None):
         """Advance (x, u, rho) by dt; returns new arrays (the inputs are not modified).
@@ -88,7 +81,8 @@ class RK4:
                 k = rhs(xs, us, rs, s)
             rates = (k.dxdt, k.dudt, k.drhodt)
             # y_{n+1} = y_n + sum_s (dt b_s) k_s, summed in stage order
-            self._update(new, (x, u, rho) if s == 0 else new, dt * self.b[s], rates)
+            for y, y0, r in zip(new, (x, u, rho) if s == 0 else new, rates):
+                self._update(y, y0, dt * self.b[s], r)
             if k.power is not None:
                 # the quadrature of the budget: the step's weights applied to the stage powers
                 w = self.b[s] * k.power
@@ -97,10 +91,10 @@ class RK4:
                 # the next stage state y_n + dt a_{s+1,s} k_s; x first: a scheme's dx/dt may
                 # be the stage velocity array itself (dx/dt = u), overwritten next
                 a = dt * self.A[s + 1][s]
-                if a != 0.0:
-                    self._update((xs, us, rs), (x, u, rho), a, rates)
-                else:
-                    for ys, y0 in zip((xs, us, rs), (x, u, rho)):
+                for ys, y0, r in zip((xs, us, rs), (x, u, rho), rates):
+                    if a != 0.0:
+                        self._update(ys, y0, a, r)
+                    else:
                         be.copyto(ys, y0)
                 wrap(xs)
         wrap(new[0])
