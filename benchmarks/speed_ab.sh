@@ -11,10 +11,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 OLD=$(cd "${1:?usage: bash benchmarks/speed_ab.sh OLD_TREE [ROUNDS]}" && pwd)
 ROUNDS=${2:-2}
+FIRST=${SPEED_AB_FIRST:-1}      # number of the first round (to add rounds to a folder)
 R=${SPEED_AB_OUT:-benchmarks/results/speed_ab}
 mkdir -p "$R"
 uptime
-for k in $(seq 1 "$ROUNDS"); do
+for k in $(seq "$FIRST" $((FIRST + ROUNDS - 1))); do
   for side in old new; do
     src=$([ "$side" = old ] && echo "$OLD/src" || echo "$PWD/src")
     PYTHONPATH=$src lesph bench --scheme ql_delta_les,delta_sph,delta_les,sps --sizes 600 \
