@@ -87,8 +87,8 @@ def load_state(sim, run_dir: str) -> float:
     checkpoint's time."""
     from .io import read_checkpoint
     from .particles import Particles
-    cks = sorted((Path(run_dir) / "checkpoints").glob("ckpt_*.h5"),
-                 key=lambda p: int(p.stem.split("_")[1]))
+    from .rundir import RunDir
+    cks = RunDir(run_dir).checkpoint_paths()
     if not cks:
         raise RuntimeError(f"--state: {run_dir} has no checkpoint")
     arrays, attrs = read_checkpoint(cks[-1])
@@ -120,8 +120,8 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
     t0 = time.perf_counter()
     if state is not None:
         from .cases import CASES
-        sp = _state_params(state, scheme, threads, backend)
-        dim = CASES[sp["case"]].setup(sp[sp["case"]]).dim
+        state_params = _state_params(state, scheme, threads, backend)
+        dim = CASES[state_params["case"]].setup(state_params[state_params["case"]]).dim
     warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim, backend))
     warm.initialise()
     warm.step()
@@ -132,7 +132,7 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
     if state is None:
         sim = Simulation(_params(scheme, L_dx, threads, dim, backend))
     else:
-        sim = Simulation(_state_params(state, scheme, threads, backend))
+        sim = Simulation(state_params)
     sim.sync_timers = gpu
     sim.backend.timing = gpu
     if state is None:

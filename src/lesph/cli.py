@@ -255,10 +255,11 @@ def cmd_bench(args) -> int:
     if args.repeats < 1:
         return _fail("--repeats: must be >= 1")
     if args.state is not None:
+        from .rundir import RunDir
         d = Path(args.state)
         if not (d / "params.toml").is_file():
             return _fail(f"--state: {d} is not a lesph run directory (no params.toml)")
-        if not list((d / "checkpoints").glob("ckpt_*.h5")):
+        if not RunDir(d).checkpoint_paths():
             return _fail(f"--state: {d} has no checkpoint in {d / 'checkpoints'}")
         if args.scheme is None:
             from .config import load_toml

@@ -105,7 +105,7 @@ NUMERICS = {
     "threads": Param(int, 0, "worker threads (0 = all cores)", lo=0),
     # 0.7: at the default Ma = 0.1 a particle moves up to ~0.28 dx per step, so a table of
     # skin/2 = 0.35 dx lasts a step and is rebuilt, with the particles reordered, at the step's
-    # start; 0.5 expires inside every step (docs/numerics.md, "Neighbour table")
+    # start; 0.5 expires inside every step (docs/numerics.md, "Skin and rebuilds")
     "neighbour_skin": Param(float, 0.7, "Verlet skin in units of dx (0 = rebuild the list at "
                             "every right-hand side)", lo=0.0, hi=4.0),
     "rho_band": Param(float, 0.2, "blow-up if |rho/rho0 - 1| exceeds this", lo=0.0,

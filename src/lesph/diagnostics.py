@@ -233,6 +233,7 @@ class Diagnostics:
         self.halo = halo or Halo(backend)
         self._arrays: dict = {}
         self._fluid = None
+        self._nk = 0            # wave vectors the "modes" work array is sized for
 
     def _work(self, kind: str, n: int):
         """The work arrays of one diagnostic for n particles (made on first use: a run that
@@ -314,7 +315,7 @@ class Diagnostics:
         be, halo = self.backend, self.halo
         n = x.shape[1]
         K = np.asarray(K, dtype=np.float64).reshape(-1, self.dim)
-        if getattr(self, "_nk", None) != K.shape[0]:
+        if self._nk != K.shape[0]:
             self._nk = K.shape[0]
             self._arrays.pop("modes", None)
         o = self._work("modes", n)
