@@ -30,6 +30,10 @@ from .warm import serial_env
 
 SCHEMES3 = ("sps", "delta_les", "ql_delta_les")
 
+# a run of the matrix checkpoints at least this often in wall-clock seconds besides its
+# simulated-time schedule, so that a lost machine or a SIGKILL costs minutes, not hours
+CHECKPOINT_WALL = 900.0
+
 # the seed's four figures [Headway §3]; resolutions come from the command line
 PRESETS = {
     "headway-fig1": {"doc": "energy spectra at Re = 1e4, three schemes (seed Fig. 1)",
@@ -64,7 +68,8 @@ class Point:
     def raw(self, t_end: float, threads: int) -> dict:
         return {"case": "decaying_turbulence", "scheme": self.scheme,
                 "decaying_turbulence": {"Re": self.Re, "L_dx": self.L_dx, "seed": self.seed},
-                "time": {"t_end": t_end}, "numerics": {"threads": threads}}
+                "time": {"t_end": t_end}, "numerics": {"threads": threads},
+                "output": {"checkpoint_every_wall": CHECKPOINT_WALL}}
 
 
 def points(preset: str, L_dx, seeds, schemes=None, Re=None) -> list[Point]:
@@ -120,12 +125,14 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
     base = [sys.executable, "-m", "lesph.cli", "run"]
     if st == "partial":
         cmd = base + ["--restart", str(d), "--set", f"time.t_end={t_end!r}",
-                      "--set", f"numerics.threads={threads}"]
+                      "--set", f"numerics.threads={threads}",
+                      "--set", f"output.checkpoint_every_wall={CHECKPOINT_WALL!r}"]
     else:
         cmd = base + ["decaying_turbulence", "--out", str(d)]
         for k, v in (("scheme", p.scheme), ("decaying_turbulence.Re", repr(p.Re)),
                      ("decaying_turbulence.L_dx", p.L_dx), ("decaying_turbulence.seed", p.seed),
-                     ("time.t_end", repr(t_end)), ("numerics.threads", threads)):
+                     ("time.t_end", repr(t_end)), ("numerics.threads", threads),
+                     ("output.checkpoint_every_wall", repr(CHECKPOINT_WALL))):
             cmd += ["--set", f"{k}={v}"]
     log(f"lesph study: {'continuing' if st == 'partial' else 'starting'} {p.name}")
     t0 = time.time()
