@@ -60,8 +60,9 @@ def error_line(r: subprocess.CompletedProcess, code: int = EXIT_USAGE, *, alone:
                has: tuple[str, ...] = ()) -> str:
     """Check r is a clean one-line failure with status ``code``; return its error line.
 
-    ``alone``: stderr is exactly that line.  Otherwise other lines are allowed, but only
-    ``lesph: ...`` messages (the banner, warnings), never a traceback.
+    ``alone``: stderr is that line and warnings only (no banner: a refused run never says it
+    started).  Otherwise other lines are allowed, but only ``lesph: ...`` messages (the banner,
+    warnings), never a traceback.
     """
     assert r.returncode == code, describe(r)
     assert "Traceback" not in r.stderr, describe(r)
@@ -69,7 +70,7 @@ def error_line(r: subprocess.CompletedProcess, code: int = EXIT_USAGE, *, alone:
     errors = [ln for ln in lines if ln.startswith("lesph: error:")]
     assert len(errors) == 1, describe(r)
     if alone:
-        assert lines == errors, describe(r)
+        assert [ln for ln in lines if not ln.startswith("lesph: warning:")] == errors, describe(r)
     else:
         assert all(ln.startswith("lesph: ") for ln in lines), describe(r)
     for s in has:
@@ -203,6 +204,8 @@ BAD_INPUTS = [
     ("set-without-equals", None, ["--set", "taylor_green.Re"],
      ["taylor_green.Re", "key=value"], {}),
     ("set-empty-key", None, ["--set", "=3"], ["empty key"], {}),
+    ("threads-above-the-machine", None, ["--set", "numerics.threads=100000"],
+     ["numerics.threads = 100000", "this machine runs at most"], {}),
     ("unknown-option", None, ["--bogus"], ["unrecognized arguments", "--bogus"], {}),
     ("restart-missing-dir", None, [], ["nodir", "does not exist"], {}),
     ("restart-no-params", None, [], ["emptyrun", "no params.toml"], {"emptyrun/notes.txt": "x"}),
@@ -291,7 +294,7 @@ def test_out_under_a_regular_file_is_refused(tmp_path):
     (tmp_path / "somefile").write_bytes(b"not a directory\n")
     before = tree(tmp_path)
     r = run_cli(["run", *TINY, "--out", "somefile/run"], tmp_path)
-    error_line(r, alone=False, has=("somefile/run", "not writable"))
+    error_line(r, has=("somefile/run", "not writable"))
     assert tree(tmp_path) == before
 
 
@@ -299,7 +302,7 @@ def test_out_is_a_regular_file_is_refused(tmp_path):
     (tmp_path / "OUT").write_bytes(b"precious\n")
     before = tree(tmp_path)
     r = run_cli(["run", *TINY, "--out", "OUT"], tmp_path)
-    error_line(r, alone=False, has=("OUT", "already exists"))
+    error_line(r, has=("OUT", "already exists"))
     assert tree(tmp_path) == before
 
 
@@ -311,7 +314,7 @@ def test_non_empty_out_is_refused_and_left_untouched(tmp_path):
     (out / "particles" / "snap_00000.vtp").write_bytes(os.urandom(256))
     before = tree(tmp_path)
     r = run_cli(["run", *TINY, "--out", "OUT"], tmp_path)
-    error_line(r, alone=False, has=("OUT", "already exists", "--restart"))
+    error_line(r, has=("OUT", "already exists", "--restart"))
     assert tree(tmp_path) == before
 
 
@@ -608,3 +611,39 @@ def test_cuda_backend_without_a_gpu_is_one_line_exit_2(tmp_path):
     r = run_cli(["bench", "--backend", "cuda", "--sizes", "24"], tmp_path)
     error_line(r, has=("--backend cuda cannot run here",))
     assert not (tmp_path / "bench.json").exists()
+
+
+def test_one_case_its_run_help_and_the_version(tmp_path):
+    """`lesph cases dam_break` shows that case alone (its description and its settings as
+    TOML), `lesph cases sps` a scheme's, `lesph run dam_break --help` the options and then the
+    case's settings; an unknown name is one line, exit 2; `lesph --version` names the version
+    (and the commit of a git checkout)."""
+    from lesph import __version__
+    from lesph.cases import CASES
+    from lesph.schemes import SCHEMES
+    r = run_cli(["cases", "dam_break"], tmp_path)
+    assert r.returncode == 0, describe(r)
+    doc = tomllib.loads(r.stdout)
+    assert doc == {"dam_break": {k: p.default for k, p in CASES["dam_break"].PARAMS.items()}}
+    assert "Martin & Moyce" in r.stdout and "[taylor_green]" not in r.stdout
+    r = run_cli(["cases", "sps"], tmp_path)
+    assert tomllib.loads(r.stdout) == {"sps": {k: p.default for k, p in
+                                               SCHEMES["sps"].PARAMS.items()}}
+    r = run_cli(["run", "dam_break", "--help"], tmp_path)
+    assert r.returncode == 0, describe(r)
+    assert "--restart RUN_DIR" in r.stdout and "[dam_break]" in r.stdout
+    assert "H_dx = 40" in r.stdout and not (tmp_path / "runs").exists()
+    error_line(run_cli(["cases", "nope"], tmp_path), has=("unknown name 'nope'", "dam_break"))
+    r = run_cli(["--version"], tmp_path)
+    assert r.returncode == 0 and r.stdout.startswith(f"lesph {__version__}"), describe(r)
+
+
+def test_the_banner_names_the_threads_that_run(tmp_path):
+    """numerics.threads = 0 runs on every core Numba may use; the banner says how many."""
+    import numba
+    r = run_cli(["run", *TINY, "--set", "numerics.threads=0", "--out", "OUT"], tmp_path)
+    assert r.returncode == 0, describe(r)
+    n = numba.config.NUMBA_NUM_THREADS
+    banner = [ln for ln in r.stderr.splitlines() if "-> OUT" in ln]
+    assert banner == [f"lesph: taylor_green with delta_sph on {n} thread{'s' if n > 1 else ''}"
+                      f" -> OUT"], describe(r)

@@ -101,3 +101,24 @@ def test_study_reuses_a_run_made_before_a_parameter_existed(done, tmp_path):
     msgs = []
     assert study("headway-fig3", out=tmp_path, log=msgs.append, **ARGS) == 0
     assert any("reused" in m for m in msgs) and not any("ran in" in m for m in msgs)
+
+
+def test_report_of_a_short_run_defaults_to_its_own_snapshots(done, tmp_path, capsys):
+    """A run that ends before the seed's times: the report's default times are its own
+    snapshot times (so tables are not empty), a requested time it lacks is named in one line,
+    and nothing of matplotlib's reaches the terminal."""
+    out, _ = done
+    d = out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1"
+    run = report.load_run(d)
+    assert report.choose_times([run]) == ([T_END], T_END)
+    assert main(["report", str(d), "--out", str(tmp_path / "a")]) == 0
+    err = capsys.readouterr().err
+    assert "no snapshot" not in err and "warning" not in err.lower()
+    md = (tmp_path / "a" / "summary.md").read_text()
+    # the spectra and pressure tables have a row at the run's last snapshot
+    assert md.count(f"| ql_delta_les | 1e+04 | 32 | {T_END:g} |") == 3
+    assert (tmp_path / "a" / f"pressure_t{T_END:g}_Ldx32.png").exists()
+    assert main(["report", str(d), "--out", str(tmp_path / "b"), "--times", "1", "2",
+                 "--pressure-time", str(T_END)]) == 0
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if "no snapshot" in ln]
+    assert len(lines) == 1 and d.name in lines[0] and "t = 1, 2 " in lines[0]

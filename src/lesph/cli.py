@@ -54,8 +54,14 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="lesph", description="LES-SPH solver for turbulent flows")
+    p.add_argument("--version", action="store_true",
+                   help="print the version (and the git commit where known) and exit")
     sub = p.add_subparsers(dest="command", parser_class=_Parser)
-    r = sub.add_parser("run", help="run a case")
+    # -h by hand: "lesph run CASE --help" also lists CASE's settings, which needs CASE parsed
+    r = sub.add_parser("run", help="run a case", add_help=False)
+    r.add_argument("-h", "--help", action="store_true",
+                   help="show this help (and CASE's settings, if CASE is given) and exit")
+    r.set_defaults(parser=r)
     r.add_argument("case", nargs="?", help="built-in case name or TOML case file "
                    "(default: the embedded Taylor-Green case)")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -85,7 +91,10 @@ def _parser() -> argparse.ArgumentParser:
     b.add_argument("--json", default="bench.json", help="JSON output file")
     b.add_argument("--plot", help="cost-per-particle plot (PNG; default: the JSON name with "
                    ".png)")
-    sub.add_parser("cases", help="list built-in cases, schemes and their parameters")
+    c = sub.add_parser("cases", help="list built-in cases, schemes and their parameters, "
+                       "or show one")
+    c.add_argument("name", nargs="?", help="a case, a scheme or a section (e.g. dam_break, "
+                   "sps, numerics): show that one only")
     from .study import PRESETS
     st = sub.add_parser("study", help="run the seed's decaying-turbulence matrix (resumable) "
                         "and write its figures", description="presets: " + "; ".join(
@@ -117,10 +126,12 @@ def _figures():
 
 
 def _report_options(p):
-    p.add_argument("--times", type=float, nargs="+", default=[1.0, 2.0, 3.0, 5.0],
-                   help="tU/L of the spectra (default 1 2 3 5)")
-    p.add_argument("--pressure-time", type=float, default=3.0,
-                   help="tU/L of the pressure fields (default 3)")
+    p.add_argument("--times", type=float, nargs="+",
+                   help="tU/L of the spectra (default: those of 1 2 3 5 that every run has a "
+                   "snapshot at, else up to four of the runs' own snapshot times)")
+    p.add_argument("--pressure-time", type=float,
+                   help="tU/L of the pressure fields (default 3, else the latest snapshot "
+                   "before it)")
     p.add_argument("--reference", nargs="+", default=[], metavar="SERIES_CSV",
                    help="spectral-reference series (validation/spectral/data/*_series.csv)")
 
@@ -143,6 +154,42 @@ def _raw_config(args) -> tuple[dict, str]:
     return raw, label
 
 
+def _run_help(args) -> int:
+    """``lesph run [CASE] --help``: the options, then CASE's settings (a built-in case, or
+    the case a TOML file names)."""
+    from .cases import CASES
+    from .config import ConfigError
+    args.parser.print_help()
+    if args.case is None:
+        print("\nlesph run CASE --help also lists CASE's settings; lesph cases lists the cases")
+        return 0
+    try:
+        raw, _ = _raw_config(args)
+    except ConfigError as e:
+        return _fail(str(e))
+    name = raw.get("case")
+    if name not in CASES:
+        return _fail(f"{args.case}: unknown case {name!r}; cases: {', '.join(CASES)}")
+    print()
+    _show_case(name, long=True)
+    print("# change one with --set, e.g. --set " + next(
+        (f"{name}.{k}={v.default!r}" for k, v in CASES[name].PARAMS.items()), "time.t_end=1"))
+    return 0
+
+
+def _header(sim) -> None:
+    """The line that says what runs where, once the run is accepted: the case, the scheme,
+    the ranks and the threads that run (not the count asked for: 0 is every core)."""
+    from .parallel import comm
+    c = comm()
+    ranks = f"{c.size} MPI rank{'s' if c.size > 1 else ''} x " if c.parallel else ""
+    n = sim.threads
+    backend = sim.params["numerics"]["backend"]
+    where = (f"on {ranks}{n} thread{'s' if n > 1 else ''}" if backend == "cpu"
+             else f"on {ranks}the {backend} backend")
+    _say(f"lesph: {sim.params['case']} with {sim.params['scheme']} {where} -> {sim.run_dir}")
+
+
 def cmd_run(args) -> int:
     from .backends import BackendUnavailable, require
     from .config import ConfigError, parse_override
@@ -153,6 +200,8 @@ def cmd_run(args) -> int:
     from .parallel import ParallelUnavailable, comm
     from .parallel.decomposition import DecompositionError
     from .stop import Interrupted, StopRequests
+    if args.help:
+        return _run_help(args)
     progress = not args.quiet
     try:
         out = None
@@ -175,11 +224,8 @@ def cmd_run(args) -> int:
                 # one name for all ranks (their clocks may tick apart)
                 out = c.bcast(args.out or os.path.join(
                     "runs", time.strftime(f"{label}-%Y%m%d-%H%M%S")))
-                ranks = (f" on {c.size} MPI rank{'s' if c.size > 1 else ''}" if c.parallel
-                         else "")
-                _say(f"lesph: {params['case']} with {params['scheme']}{ranks} -> {out}")
                 sim = start(params, out, progress=progress, warm=True, stop=stop,
-                            source=source)
+                            source=source, accepted=_header)
     except (ConfigError, RunDirError, CheckpointError, BackendUnavailable, ParallelUnavailable,
             DecompositionError) as e:
         return _fail(str(e))
@@ -211,28 +257,56 @@ def cmd_run(args) -> int:
     return 0
 
 
+def _show(title: str, spec: dict) -> None:
+    print(f"[{title}]")
+    for k, p in spec.items():
+        from .config import format_value
+        print(f"  {k + ' = ' + format_value(p.default):<30} # {p.doc}")
+
+
+def _show_case(name: str, long: bool = False) -> None:
+    """A case's one-line description, the settings it changes elsewhere, its parameters;
+    ``long``: its full description (the module's docstring) first."""
+    from .cases import CASES
+    from .config import format_value
+    c = CASES[name]
+    if long and c.__doc__:
+        print("\n".join("# " + line if line else "#" for line in c.__doc__.strip().splitlines()))
+    print(f"# case {name}: {c.DOC}")
+    for sec, vals in getattr(c, "DEFAULTS", {}).items():
+        # a top-level default (the scheme) or a section of defaults
+        for k, v in (vals.items() if isinstance(vals, dict) else [(None, vals)]):
+            key = sec if k is None else f"{sec}.{k}"
+            print(f"#   sets {key} = {format_value(v)} unless given")
+    _show(name, c.PARAMS)
+
+
 def cmd_cases(args) -> int:
     from .cases import CASES
-    from .config import SECTIONS, format_value
+    from .config import SECTIONS
     from .schemes import SCHEMES
-
-    def show(title, spec):
-        print(f"[{title}]")
-        for k, p in spec.items():
-            print(f"  {k + ' = ' + format_value(p.default):<30} # {p.doc}")
-    for name, c in CASES.items():
-        print(f"# case {name}: {c.DOC}")
-        for sec, vals in getattr(c, "DEFAULTS", {}).items():
-            # a top-level default (the scheme) or a section of defaults
-            for k, v in (vals.items() if isinstance(vals, dict) else [(None, vals)]):
-                key = sec if k is None else f"{sec}.{k}"
-                print(f"#   sets {key} = {format_value(v)} unless given")
-        show(name, c.PARAMS)
+    name = args.name
+    if name is not None:
+        if name in CASES:
+            _show_case(name, long=True)
+            print(f"# the scheme's settings: lesph cases SCHEME ({', '.join(SCHEMES)}); "
+                  f"the sections': lesph cases SECTION ({', '.join(SECTIONS)})")
+        elif name in SCHEMES:
+            print(f"# scheme {name}")
+            _show(name, SCHEMES[name].PARAMS)
+        elif name in SECTIONS:
+            _show(name, SECTIONS[name])
+        else:
+            return _fail(f"unknown name {name!r}: not a case ({', '.join(CASES)}), a scheme "
+                         f"({', '.join(SCHEMES)}) or a section ({', '.join(SECTIONS)})")
+        return 0
+    for name in CASES:
+        _show_case(name)
     for name, s in SCHEMES.items():
         print(f"# scheme {name}")
-        show(name, s.PARAMS)
+        _show(name, s.PARAMS)
     for name, spec in SECTIONS.items():
-        show(name, spec)
+        _show(name, spec)
     return 0
 
 
@@ -252,6 +326,11 @@ def cmd_bench(args) -> int:
             threads.append(int(t))
         else:
             return _fail(f"--threads: expected positive integers or 'all', got {t!r}")
+    import numba
+    top = numba.config.NUMBA_NUM_THREADS
+    if max(threads) > top:
+        return _fail(f"--threads: {max(threads)} asked, this machine runs at most {top} "
+                     f"(its cores, or NUMBA_NUM_THREADS)")
     if args.repeats < 1:
         return _fail("--repeats: must be >= 1")
     if args.state is not None:
@@ -307,7 +386,7 @@ def cmd_report(args) -> int:
     try:
         path = report(args.run_dirs, args.out, figures=figs, times=args.times,
                       pressure_time=args.pressure_time, references=args.reference,
-                      command=args.command_line)
+                      command=args.command_line, log=_say)
     except (ReportError, ConfigError, OSError) as e:
         return _fail(str(e))
     print(f"lesph: wrote {path}", file=sys.stderr)
@@ -319,9 +398,13 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     _say(f"lesph: warning: {message}")
 
 
-def main(argv=None) -> int:
+def _main(argv=None) -> int:
     warnings.showwarning = _show_warning
     args = _parser().parse_args(argv)
+    if args.version:
+        from .version import describe
+        print(describe())
+        return 0
     if args.command is None:
         _parser().print_help()
         return EXIT_USAGE
@@ -341,6 +424,17 @@ def main(argv=None) -> int:
         traceback.print_exc()
         parallel.abort(1)
         raise
+
+
+def main(argv=None) -> int:
+    """The console script: :func:`_main`, with a closed pipe (``lesph cases | head``) ending
+    the output quietly as it does for any Unix tool."""
+    try:
+        return _main(argv)
+    except BrokenPipeError:
+        # Python would report the failed flush of stdout at exit once more
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141                         # 128 + SIGPIPE, what a shell reports
 
 
 if __name__ == "__main__":

@@ -75,15 +75,10 @@ def versions() -> dict:
     out = {"lesph": __version__, "python": sys.version.split()[0], "numpy": np.__version__,
            "numba": numba.__version__, "h5py": h5py.__version__,
            "platform": platform.platform()}
-    try:
-        import subprocess
-        here = Path(__file__).resolve().parent
-        r = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], capture_output=True,
-                           text=True, timeout=5)
-        if r.returncode == 0:
-            out["git_commit"] = r.stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        pass
+    from .version import git_commit
+    commit = git_commit()
+    if commit:
+        out["git_commit"] = commit
     return out
 
 
@@ -132,11 +127,26 @@ class RunDir:
         self.collective(lambda: self._create(params))
         self.pvd = self._index()
 
-    def _create(self, params: dict) -> None:
+    def check_new(self) -> None:
+        """Refuse a directory that exists and is not empty (before anything is compiled or
+        written)."""
+        self.collective(self._check_new)
+
+    def _check_new(self) -> None:
         d = self.path
         if d.exists() and (not d.is_dir() or any(d.iterdir())):
             raise RunDirError(f"output directory {d} already exists and is not an empty "
                               f"directory; use another --out, or continue it with --restart {d}")
+        # the nearest existing ancestor must be a directory we may write into (the mkdir of
+        # _create would fail later, after the kernels are compiled)
+        up = d if d.exists() else next((p for p in d.absolute().parents if p.exists()), None)
+        if up is not None and (not up.is_dir() or not os.access(up, os.W_OK | os.X_OK)):
+            why = "is not a directory" if not up.is_dir() else "is not writable"
+            raise RunDirError(f"output directory {d} is not writable: {up} {why}")
+
+    def _create(self, params: dict) -> None:
+        d = self.path
+        self._check_new()
         try:
             (d / "particles").mkdir(parents=True, exist_ok=True)
             (d / "checkpoints").mkdir(exist_ok=True)
@@ -393,24 +403,33 @@ def _warm(params: dict) -> None:
     c.barrier()
 
 
-def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=None):
+def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=None,
+          accepted=None):
     """Create a run directory, initialise and run; returns the Simulation.  ``warm``: compile
     the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does; ``stop``:
     the :class:`lesph.stop.StopRequests` the time loop looks at; ``source``: the
     :class:`lesph.init_from.Source` (from :func:`lesph.init_from.read_source`) whose fluid's u
-    and rho and time the run starts from."""
+    and rho and time the run starts from; ``accepted(sim)``: called once every refusal is
+    past (``lesph run`` prints its header there)."""
     from .simulation import Simulation
     sim = Simulation(params, run_dir)
     sim.stop = stop
     sim.source = source
-    if warm:
-        _warm(params)
+    sim.out.check_new()
     if sim.source is None:
+        if accepted is not None:
+            accepted(sim)
+        if warm:
+            _warm(params)
         sim.out.create(params)
         sim.initialise()
     else:
+        if warm:
+            _warm(params)
         # the interpolation refuses a source of another geometry: before anything is written
         sim.initialise()
+        if accepted is not None:
+            accepted(sim)
         sim.out.create(params)
         from .init_from import RECORD
         record = dumps_toml(sim.source.record())

@@ -150,7 +150,7 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
 
 
 def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_end=5.0,
-          jobs=1, threads=0, dry_run=False, times=(1.0, 2.0, 3.0, 5.0), pressure_time=3.0,
+          jobs=1, threads=0, dry_run=False, times=None, pressure_time=None,
           references=(), log=print, command="") -> int:
     """Run the matrix, then report.  Returns 0 if every run finished, 1 otherwise."""
     if jobs < 1:
@@ -184,7 +184,7 @@ def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_e
     done = [root / p.name for p, o, _ in results if not o.startswith("failed")]
     if done:
         path = report.report(done, out, figures=PRESETS[preset]["figures"], times=times,
-                             pressure_time=pressure_time, references=references,
+                             pressure_time=pressure_time, references=references, log=log,
                              tag=f"_{preset}", title=f"lesph study {preset}: "
                              f"{PRESETS[preset]['doc']}", command=command)
         log(f"lesph study: wrote {path}")

@@ -127,3 +127,22 @@ def test_front_errors_against_martin_and_moyce():
     assert e["theirs"]["max"] < 1e-12
     slope = (np.diff(dam_break.MARTIN_MOYCE_Z) / np.diff(dam_break.MARTIN_MOYCE_T)).min()
     assert np.all(e["ours"]["dZ"][1:] > 0.25 * slope * 0.999)
+
+
+def test_verdict_reports_an_impact_only_once_the_surge_reached_the_wall():
+    """Before the front is within dx of the downstream wall the line says the water has not
+    arrived (no 'peak' of a dry gauge); after, the peak and its time are the series' own."""
+    params = resolve({"case": "dam_break", "dam_break": {"H_dx": 20}})["dam_break"]
+    g = dam_break.geometry(params)
+    wall, dx = g["inner"][1][0], g["dx"]
+    sc = dam_break.scales(params)
+    t = np.linspace(0.0, 0.3, 7)
+    dry = {"t": t, "front": np.linspace(0.15, wall - 2 * dx, 7), "p_gauge1": np.zeros(7)}
+    line = dam_break.verdict(params, None, dry)
+    assert "has not reached the downstream wall" in line and "peak" not in line
+    p = np.array([0, 0, 0, 0.5, 1.7, 0.9, 0.4]) * sc["p"]
+    wet = {"t": t, "front": np.minimum(np.linspace(0.15, wall + dx, 7), wall), "p_gauge1": p}
+    line = dam_break.verdict(params, None, wet)
+    k = int(np.flatnonzero(wet["front"] >= wall - dx)[0])
+    assert f"reached the wall at t sqrt(g/H) = {t[k] / sc['t']:.3g}" in line
+    assert f"peak p/(rho0 g H) = 1.7 at t sqrt(g/H) = {t[4] / sc['t']:.3g}" in line

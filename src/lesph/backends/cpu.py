@@ -191,9 +191,16 @@ class CpuBackend(Backend):
         self.threads = nb.get_num_threads() if threads is None else self.set_threads(threads)
 
     def set_threads(self, n: int) -> int:
-        if n <= 0:
-            n = nb.config.NUMBA_NUM_THREADS
-        nb.set_num_threads(min(n, nb.config.NUMBA_NUM_THREADS))
+        """Run on ``n`` threads (0: every one Numba may use).  A count above Numba's limit
+        (the machine's cores, or NUMBA_NUM_THREADS) is refused rather than capped, so that the
+        count recorded in params.toml is the count that ran."""
+        top = nb.config.NUMBA_NUM_THREADS
+        if n > top:
+            from ..config import ConfigError
+            raise ConfigError(f"numerics.threads = {n}: this machine runs at most {top} "
+                              f"thread{'s' if top > 1 else ''} (its cores, or NUMBA_NUM_THREADS)"
+                              f"; give 0 for all of them or a count up to {top}")
+        nb.set_num_threads(top if n <= 0 else n)
         self.threads = nb.get_num_threads()
         return self.threads
 

@@ -35,7 +35,7 @@ from ..domain import Box
 from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
-from . import container
+from . import container, resolution
 
 NAME = "dam_break"
 DOC = ("collapse of a water column in a closed tank: surge front against Martin & Moyce 1952, "
@@ -100,6 +100,10 @@ def check(params: dict, run: dict, name: str = NAME) -> None:
     container.check_mach(name, params)
     container.check_layers(name, params["wall_layers"])
     g = geometry(params)
+    for k in ("width", "tank_length", "tank_height"):
+        resolution.whole(name, k, params[k], params["H_dx"])
+    resolution.across(name, "the water column", min(1.0, params["width"]) * params["H_dx"],
+                      f"{name}.H_dx")
     container.check_inside(name, "water column", *g["fluid"], *g["inner"], g["dx"])
     container.check_body_force(name, (0.0, -params["g"]), (False, False),
                                tuple(any(w) for w in g["walls"]))
@@ -152,16 +156,24 @@ def probes(params: dict, setup: Setup) -> dict:
 
 
 def verdict(params: dict, setup: Setup, series: dict) -> str:
-    """One line: the front at the end (units of the column width a) and the largest pressure at
-    the lowest gauge (units of rho0 g H) with its time (units of sqrt(H/g))."""
+    """One line: the front at the end (units of the column width a) and, once the surge has
+    reached the downstream wall (the front within dx of it), the largest pressure at the lowest
+    gauge (units of rho0 g H) with its time (units of sqrt(H/g)); before that, that it has not
+    arrived."""
     s = scales(params)
-    a = geometry(params)["fluid"][1][0]
+    g = geometry(params)
+    a, wall = g["fluid"][1][0], g["inner"][1][0]
     t = np.asarray(series["t"], float) / s["t"]
-    front = np.asarray(series["front"], float) / a
+    front = np.asarray(series["front"], float)
+    head = f"surge front x/a = {front[-1] / a:.3g} at t sqrt(g/H) = {t[-1]:.3g}; "
+    arrived = np.flatnonzero(front >= wall - g["dx"])
+    if arrived.size == 0:
+        return head + (f"the surge has not reached the downstream wall (x/a = {wall / a:.3g}), "
+                       f"so gauge 1 has no impact to report")
     p1 = np.asarray(series["p_gauge1"], float) / s["p"]
     k = int(np.argmax(p1))
-    return (f"surge front x/a = {front[-1]:.3g} at t sqrt(g/H) = {t[-1]:.3g}; gauge 1 peak "
-            f"p/(rho0 g H) = {p1[k]:.3g} at t sqrt(g/H) = {t[k]:.3g}")
+    return head + (f"it reached the wall at t sqrt(g/H) = {t[arrived[0]]:.3g}; gauge 1 peak "
+                   f"p/(rho0 g H) = {p1[k]:.3g} at t sqrt(g/H) = {t[k]:.3g}")
 
 
 def martin_moyce_T(params: dict, t):

@@ -28,7 +28,7 @@ from ..domain import Box
 from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
-from . import container
+from . import container, resolution
 
 NAME = "duct"
 DOC = "start-up of laminar flow in a square duct (3D, no-slip walls), against the series solution"
@@ -68,6 +68,8 @@ def check(params: dict, run: dict, name: str = NAME) -> None:
     container.check_layers(name, params["wall_layers"])
     container.check_body_force(name, (params["F"], 0.0, 0.0), (True, False, False),
                                (False, True, True))
+    resolution.across(name, "the channel height" if name == "poiseuille" else "the duct's side",
+                      params["H_dx"], f"{name}.H_dx")
     container.check_periodic_length(name, "duct", params["length_dx"], run)
 
 

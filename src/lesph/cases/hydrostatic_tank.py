@@ -27,7 +27,7 @@ from ..domain import Box
 from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
-from . import container
+from . import container, resolution
 
 NAME = "hydrostatic_tank"
 DOC = "still water in a tank under gravity: walls, a free surface, the hydrostatic pressure"
@@ -66,6 +66,9 @@ def check(params: dict, run: dict, name: str = NAME) -> None:
     container.check_mach(name, params)
     container.check_layers(name, params["wall_layers"])
     g = geometry(params)
+    resolution.whole(name, "aspect", params["aspect"], params["H_dx"])
+    resolution.across(name, "the water", min(1.0, params["aspect"]) * params["H_dx"],
+                      f"{name}.H_dx")
     container.check_inside(name, "water", *g["fluid"], *g["inner"], g["dx"])
     container.check_body_force(name, (0.0, -params["g"]), (False, False),
                                tuple(any(w) for w in g["walls"]))

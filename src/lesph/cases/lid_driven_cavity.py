@@ -32,7 +32,7 @@ from ..interpolate import shepard
 from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
-from . import container
+from . import container, resolution
 
 NAME = "lid_driven_cavity"
 DOC = "square cavity under a sliding lid, against Ghia, Ghia & Shin 1982"
@@ -108,6 +108,7 @@ EXTREMA_SOURCE = {100: "Marchi, Suero & Araki 2009", 1000: "Botella & Peyret 199
 def check(params: dict, run: dict, name: str = NAME) -> None:
     container.check_mach(name, params)
     container.check_layers(name, params["wall_layers"])
+    resolution.across(name, "the cavity", params["L_dx"], f"{name}.L_dx")
     if run["scheme"] == "sps":
         raise ConfigError(f"{name}: the sps scheme, which has no density diffusion, loses the "
                           f"fluid at the lid's corners into the walls; use delta_sph, delta_les "

@@ -29,7 +29,7 @@ from ..domain import Box
 from ..kernels import smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
-from . import container
+from . import container, resolution
 
 NAME = "poiseuille"
 DOC = "start-up of plane Poiseuille flow between no-slip walls, against Morris et al. 1997"
@@ -70,6 +70,8 @@ def sound_speed(params: dict) -> float:
 def check(params: dict, run: dict, name: str = NAME) -> None:
     container.check_layers(name, params["wall_layers"])
     container.check_body_force(name, (params["F"], 0.0), (True, False), (False, True))
+    resolution.across(name, "the channel height" if name == "poiseuille" else "the duct's side",
+                      params["H_dx"], f"{name}.H_dx")
     container.check_periodic_length(name, "channel", params["length_dx"], run)
 
 

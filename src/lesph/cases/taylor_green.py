@@ -26,6 +26,7 @@ from ..domain import Box
 from ..kernels import kernel_radius, smoothing_length
 from ..particles import Particles
 from ..schemes.base import Setup
+from . import resolution
 
 NAME = "taylor_green"
 DOC = "Taylor-Green vortex array, bi-periodic square, packed or lattice start"
@@ -75,6 +76,7 @@ def check(params: dict, run: dict, name: str = NAME) -> None:
         raise ConfigError(f"{name}.L_dx: must be >= {min_res} with numerics.neighbour_skin = "
                           f"{skin:g} (the periodic box must hold three cells of R + skin = "
                           f"{R_dx + skin:g} dx), got {params['L_dx']}")
+    resolution.vortex_cells(name, "L_dx", params["L_dx"], params["cells"])
     if params["Ma"] > MACH_LIMIT:
         msg = (f"{name}.Ma = {params['Ma']:g} exceeds {MACH_LIMIT}: density variations "
                f"(~Ma^2) exceed about 1 %")

@@ -26,6 +26,7 @@ snapshots), so figures can be redrawn without recomputing.  One module a concern
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +37,42 @@ from .data import ReportError, Run, load_run, read_reference, read_series, sorte
 from .metrics import transition_time
 
 FIGURES = ("spectra", "budget", "pressure", "histories")
+
+# the seed's times (Headway Figs. 1-4): the defaults where every run has a snapshot there
+TIMES = (1.0, 2.0, 3.0, 5.0)
+PRESSURE_TIME = 3.0
+
+
+def _has(t: float, ts) -> bool:
+    return any(abs(s - t) < 1e-9 * max(1.0, abs(t)) for s in ts)
+
+
+def choose_times(runs, times=None, pressure_time=None, log=None):
+    """The spectra times and the pressure time of a report.  Given ones are kept, and each run
+    that has no snapshot at some of them is named in one line to ``log``; left out (None),
+    they are the seed's times (:data:`TIMES`, :data:`PRESSURE_TIME`) that every run has a
+    snapshot at, or, for runs that end earlier, up to four of their common snapshot times
+    (the last included) and the latest of them."""
+    common = sorted(set.intersection(*[{round(t, 9) for t in r.times() if t > 0}
+                                       for r in runs]))
+    if times is None:
+        times = [t for t in TIMES if _has(t, common)]
+        if not times and common:
+            pick = np.unique(np.linspace(0, len(common) - 1, min(4, len(common))).round())
+            times = [common[int(k)] for k in pick]
+    if pressure_time is None:
+        below = [t for t in common if t <= PRESSURE_TIME * (1 + 1e-9)]
+        pressure_time = PRESSURE_TIME if _has(PRESSURE_TIME, common) else (
+            below[-1] if below else (common[-1] if common else PRESSURE_TIME))
+    if log is not None:
+        for r in runs:
+            miss = [t for t in (*times, pressure_time) if not _has(t, r.times())]
+            if miss:
+                last = r.series["t"][-1]
+                log(f"lesph: report: {r.dir.name} has no snapshot at t = "
+                    f"{', '.join(f'{t:g}' for t in dict.fromkeys(miss))} (it ends at t = "
+                    f"{last:g}); its curves and panels there are left out")
+    return list(times), pressure_time
 
 __all__ = ["FIGURES", "ReportError", "Run", "load_run", "read_reference", "read_series",
            "report", "transition_time"]
@@ -92,17 +129,28 @@ def _histories(runs, out, tag, refs, times) -> list[str]:
     return tables.histories_table(rows, times)
 
 
-def report(run_dirs, out, figures=FIGURES, times=(1.0, 2.0, 3.0, 5.0), pressure_time=3.0,
-           references=(), tag="", title="Decaying-turbulence report", command="") -> Path:
-    """Write the figures and ``summary<tag>.md`` for the runs in ``run_dirs`` into ``out``."""
+def report(run_dirs, out, figures=FIGURES, times=None, pressure_time=None,
+           references=(), tag="", title="Decaying-turbulence report", command="",
+           log=None) -> Path:
+    """Write the figures and ``summary<tag>.md`` for the runs in ``run_dirs`` into ``out``;
+    ``times`` and ``pressure_time`` as :func:`choose_times` settles them, ``log`` gets one line
+    per run that misses some of them."""
     unknown = set(figures) - set(FIGURES)
     if unknown:
         raise ReportError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
     runs = [load_run(d) for d in run_dirs]
     if not runs:
         raise ReportError("no run directories given")
+    times, pressure_time = choose_times(runs, times, pressure_time, log)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    # matplotlib's own warnings (a font, an empty legend) are not the user's business
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", module="matplotlib")
+        return _write(runs, out, figures, times, pressure_time, references, tag, title, command)
+
+
+def _write(runs, out, figures, times, pressure_time, references, tag, title, command) -> Path:
     refs = [read_reference(p) if not isinstance(p, dict) else p for p in references]
     md = [f"# {title}", ""]
     if command:
