@@ -60,8 +60,9 @@ def error_line(r: subprocess.CompletedProcess, code: int = EXIT_USAGE, *, alone:
                has: tuple[str, ...] = ()) -> str:
     """Check r is a clean one-line failure with status ``code``; return its error line.
 
-    ``alone``: stderr is that line and warnings only (no banner: a refused run never says it
-    started).  Otherwise other lines are allowed, but only ``lesph: ...`` messages (the banner,
+    ``alone``: stderr is that line, warnings and the note that kernels are being compiled only
+    (no banner: a refused run never says it started; the disk check needs the compiled
+    kernels).  Otherwise other lines are allowed, but only ``lesph: ...`` messages (the banner,
     warnings), never a traceback.
     """
     assert r.returncode == code, describe(r)
@@ -70,7 +71,8 @@ def error_line(r: subprocess.CompletedProcess, code: int = EXIT_USAGE, *, alone:
     errors = [ln for ln in lines if ln.startswith("lesph: error:")]
     assert len(errors) == 1, describe(r)
     if alone:
-        assert [ln for ln in lines if not ln.startswith("lesph: warning:")] == errors, describe(r)
+        assert [ln for ln in lines if not ln.startswith(("lesph: warning:", "lesph: compiling"))
+                ] == errors, describe(r)
     else:
         assert all(ln.startswith("lesph: ") for ln in lines), describe(r)
     for s in has:
@@ -204,6 +206,8 @@ BAD_INPUTS = [
     ("set-without-equals", None, ["--set", "taylor_green.Re"],
      ["taylor_green.Re", "key=value"], {}),
     ("set-empty-key", None, ["--set", "=3"], ["empty key"], {}),
+    ("outputs-exceed-the-disk", None, ["--set", "output.snapshot_every=1e-12"],
+     ["would take about", "snapshots of", "free", "output.snapshot_every"], {}),
     ("threads-above-the-machine", None, ["--set", "numerics.threads=100000"],
      ["numerics.threads = 100000", "this machine runs at most"], {}),
     ("unknown-option", None, ["--bogus"], ["unrecognized arguments", "--bogus"], {}),

@@ -73,6 +73,9 @@ def _parser() -> argparse.ArgumentParser:
                    "of RUN_DIR's last checkpoint (a run of the same case, any resolution), "
                    "interpolated onto this run's particles, and from its time (steady flows)")
     r.add_argument("--quiet", action="store_true", help="no progress output")
+    r.add_argument("--dry-run", action="store_true", help="price the run and stop: particles, "
+                   "time step, steps, wall time (from a few calibration steps of the run "
+                   "itself), disk; nothing is written")
     b = sub.add_parser("bench", help="time the right-hand side and the step")
     b.add_argument("--scheme", help="scheme, comma-separated schemes, or 'all' (default "
                    "delta_sph; with --state, the run's own)")
@@ -190,6 +193,34 @@ def _header(sim) -> None:
     _say(f"lesph: {sim.params['case']} with {sim.params['scheme']} {where} -> {sim.run_dir}")
 
 
+def _run_dry(args) -> int:
+    """``lesph run ... --dry-run``: the price of the run (:mod:`lesph.pricing`), one line."""
+    from .backends import BackendUnavailable, require
+    from .config import ConfigError
+    from .pricing import describe, free_bytes, price, size
+    from .runconfig import resolve
+    from .simulation import BlowUp
+    if args.restart:
+        return _fail("--dry-run prices a new run; it does not take --restart")
+    try:
+        raw, label = _raw_config(args)
+        params = resolve(raw)
+        require(params["numerics"]["backend"])
+        from .warm import ensure
+        ensure(params)
+        p = price(params, log=None if args.quiet else _say)
+    except (ConfigError, BackendUnavailable) as e:
+        return _fail(str(e))
+    except BlowUp as e:
+        return _fail(f"the calibration steps blew up: {e}", EXIT_BLOWUP)
+    out = args.out or "runs"
+    where, free = free_bytes(out)
+    fits = "fits" if p.outputs.total <= free else "does NOT fit"
+    print(f"lesph: {params['case']} with {params['scheme']}: {describe(p)}; {fits} in the "
+          f"{size(free)} free under {where}")
+    return 0
+
+
 def cmd_run(args) -> int:
     from .backends import BackendUnavailable, require
     from .config import ConfigError, parse_override
@@ -202,6 +233,8 @@ def cmd_run(args) -> int:
     from .stop import Interrupted, StopRequests
     if args.help:
         return _run_help(args)
+    if args.dry_run:
+        return _run_dry(args)
     progress = not args.quiet
     try:
         out = None
@@ -393,9 +426,16 @@ def cmd_report(args) -> int:
     return 0
 
 
+_WARNED: set[str] = set()
+
+
 def _show_warning(message, category, filename, lineno, file=None, line=None):
-    """Warnings (a high Mach number, a packing that did not converge) as one lesph line."""
-    _say(f"lesph: warning: {message}")
+    """Warnings (a high Mach number, a packing that did not converge) as one lesph line, each
+    once (the parameters of a run are resolved more than once)."""
+    text = str(message)
+    if text not in _WARNED:
+        _WARNED.add(text)
+        _say(f"lesph: warning: {text}")
 
 
 def _main(argv=None) -> int:

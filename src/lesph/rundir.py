@@ -416,21 +416,17 @@ def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=No
     sim.stop = stop
     sim.source = source
     sim.out.check_new()
-    if sim.source is None:
-        if accepted is not None:
-            accepted(sim)
-        if warm:
-            _warm(params)
-        sim.out.create(params)
-        sim.initialise()
-    else:
-        if warm:
-            _warm(params)
-        # the interpolation refuses a source of another geometry: before anything is written
-        sim.initialise()
-        if accepted is not None:
-            accepted(sim)
-        sim.out.create(params)
+    if warm:
+        _warm(params)
+    # every refusal before anything is written: the interpolation refuses a source of another
+    # geometry, the disk check outputs that would not fit
+    sim.initialise()
+    from .pricing import check_disk
+    check_disk(sim, run_dir)
+    if accepted is not None:
+        accepted(sim)
+    sim.out.create(params)
+    if sim.source is not None:
         from .init_from import RECORD
         record = dumps_toml(sim.source.record())
         path = sim.out.path / RECORD

@@ -149,6 +149,35 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
     return outcome, wall
 
 
+def _dry_run(pts, states, root: Path, t_end: float, threads: int, log) -> int:
+    """Each run's state and price (:mod:`lesph.pricing`: a few calibration steps of each run
+    that is not done; a partial one is priced for what is left after its last series row),
+    and the totals."""
+    from .pricing import describe, duration, free_bytes, price, size
+    from .warm import ensure
+    wall, disk = 0.0, 0
+    for p in pts:
+        st = states[p]
+        if st == "done":
+            log(f"{p.name}: done")
+            continue
+        params = resolve(p.raw(t_end, threads))
+        ensure(params)
+        pr = price(params)
+        left = 1.0
+        if st == "partial":
+            t = report.read_series(root / p.name / "timeseries.csv")["t"][-1]
+            left = max(0.0, (t_end - t) / t_end)
+        wall += (pr.wall_s or 0.0) * left
+        disk += pr.outputs.total * (left if st == "partial" else 1.0)
+        what = "new" if st == "new" else f"partial, {100 * (1 - left):.0f} % done"
+        log(f"{p.name}: {what}: {describe(pr)}")
+    where, free = free_bytes(root)
+    log(f"lesph study: left to run: ~{duration(wall)}, {size(disk)} of disk "
+        f"({size(free)} free under {where})")
+    return 0
+
+
 def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_end=5.0,
           jobs=1, threads=0, dry_run=False, times=None, pressure_time=None,
           references=(), log=print, command="") -> int:
@@ -165,9 +194,7 @@ def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_e
             raise StudyError(f"{p.name}: {e}") from None
         states[p] = status(root / p.name, params)         # refuses a mismatching directory
     if dry_run:
-        for p in pts:
-            log(f"{p.name}: {states[p]}")
-        return 0
+        return _dry_run(pts, states, root, t_end, threads, log)
     for p in pts:
         if states[p] == "stale":
             raise StudyError(f"{root / p.name} was started but has no checkpoint to continue "
