@@ -112,7 +112,8 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="study", help="study directory (default ./study)")
     st.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1)")
     st.add_argument("--threads", type=int, default=0, help="threads per run (0 = all cores)")
-    st.add_argument("--dry-run", action="store_true", help="list the runs and their state only")
+    st.add_argument("--dry-run", action="store_true", help="list the runs, their state and "
+                    "price (a few calibration steps of each run not done), and the total")
     _report_options(st)
     rp = sub.add_parser("report", help="redraw the figures and tables from finished runs")
     rp.add_argument("run_dirs", nargs="+", metavar="RUN_DIR")
