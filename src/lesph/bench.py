@@ -72,6 +72,8 @@ def _state_params(run_dir: str, scheme: str, threads: int, backend: str) -> dict
     count and backend (no outputs, no end time)."""
     from .config import load_toml
     from .runconfig import resolve
+    from .cases import load_run_case
+    load_run_case(run_dir)
     raw = load_toml(Path(run_dir) / "params.toml")
     if raw.get("scheme") != scheme:
         raw.pop(raw.get("scheme"), None)        # the run's scheme settings
@@ -119,9 +121,9 @@ def measure(scheme: str, L_dx: int, threads: int, repeats: int, dim: int = 2,
     # compile everything on a tiny case first, then take the memory baseline
     t0 = time.perf_counter()
     if state is not None:
-        from .cases import CASES
+        from .cases import get as get_case
         state_params = _state_params(state, scheme, threads, backend)
-        dim = CASES[state_params["case"]].setup(state_params[state_params["case"]]).dim
+        dim = get_case(state_params["case"]).setup(state_params[state_params["case"]]).dim
     warm = Simulation(_params(scheme, WARM_L_DX[dim], threads, dim, backend))
     warm.initialise()
     warm.step()

@@ -141,17 +141,22 @@ def _report_options(p):
 
 
 def _raw_config(args) -> tuple[dict, str]:
-    from .cases import CASES, DEFAULT_CASE
+    from .cases import CASES, DEFAULT_CASE, load_entry_points, load_file
     from .config import ConfigError, load_toml, parse_override, set_dotted
+    if args.case is not None and args.case not in CASES:
+        load_entry_points()
     if args.case is None:
         raw, label = {"case": DEFAULT_CASE}, DEFAULT_CASE
     elif args.case in CASES:
         raw, label = {"case": args.case}, args.case
+    elif args.case.endswith(".py"):
+        case = load_file(args.case)
+        raw, label = {"case": case.NAME}, case.NAME
     elif args.case.endswith(".toml") or os.path.exists(args.case):
         raw, label = load_toml(args.case), Path(args.case).stem
     else:
-        raise ConfigError(f"unknown case {args.case!r}: not a built-in case "
-                          f"({', '.join(sorted(CASES))}) and no such file")
+        raise ConfigError(f"unknown case {args.case!r}: not a case ({', '.join(CASES)}), "
+                          f"not a case file (.py) and no such file")
     for item in args.set:
         k, v = parse_override(item)
         set_dotted(raw, k, v)
@@ -316,10 +321,16 @@ def _show_case(name: str, long: bool = False) -> None:
 
 
 def cmd_cases(args) -> int:
-    from .cases import CASES
-    from .config import SECTIONS
+    from .cases import CASES, load_entry_points, load_file
+    from .config import ConfigError, SECTIONS
     from .schemes import SCHEMES
     name = args.name
+    try:
+        load_entry_points()
+        if name is not None and name.endswith(".py"):
+            name = load_file(name).NAME
+    except ConfigError as e:
+        return _fail(str(e))
     if name is not None:
         if name in CASES:
             _show_case(name, long=True)

@@ -74,12 +74,17 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
         if err is not None:
             raise err
         return result
-    from .cases import CASES
+    from .cases import CaseFileError, load_run_case
+    from .cases import get as get_case
     from .io import CheckpointError, read_checkpoint
     from .rundir import RunDir
     d = Path(run_dir)
     if not (d / "params.toml").is_file():
         raise InitFromError(f"--init-from: {d} is not a lesph run directory (no params.toml)")
+    try:
+        load_run_case(d, keep_loaded=True)         # a case-file run: its recorded copy
+    except CaseFileError as e:
+        raise InitFromError(f"--init-from: {e}") from None
     cks = RunDir(d).checkpoint_paths()
     if not cks:
         raise InitFromError(f"--init-from: {d} has no checkpoint in {d / 'checkpoints'}")
@@ -106,11 +111,11 @@ def read_source(run_dir, params: dict, comm=None) -> Source:
     if case != params["case"]:
         raise InitFromError(f"--init-from: {d} is a {case} run, not {params['case']}")
     try:
-        src_setup = CASES[case].setup(case_params)
+        src_setup = get_case(case).setup(case_params)
     except (KeyError, TypeError, ValueError) as e:
         raise InitFromError(f"--init-from: {ck}: its {case} parameters are not this lesph's "
                             f"({e})") from None
-    setup = CASES[case].setup(params[case])
+    setup = get_case(case).setup(params[case])
     if x.shape[0] != setup.dim:
         raise InitFromError(f"--init-from: {d} is {x.shape[0]}D, this run {setup.dim}D")
     box, new = src_setup.box, setup.box

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .cases import CASES, DEFAULT_CASE
+from .cases import CASES, DEFAULT_CASE, load_entry_points
 from .config import SECTIONS, ConfigError, check_section, merge
 from .schemes import DEFAULT_SCHEME, SCHEMES
 
@@ -26,7 +26,10 @@ def resolve(raw: dict) -> dict:
     """
     if not isinstance(raw, dict):
         raise ConfigError("parameters must be a table")
-    case_name = _name(raw, "case", CASES, DEFAULT_CASE, "built-in cases")
+    if isinstance(raw.get("case"), str) and raw["case"] not in CASES:
+        load_entry_points()                  # the cases of installed packages
+    case_name = _name(raw, "case", CASES, DEFAULT_CASE, "cases (or a case file: lesph run "
+                      "my_flow.py)")
     case = CASES[case_name]
     scheme_name = _name(raw, "scheme", SCHEMES,
                         getattr(case, "DEFAULTS", {}).get("scheme", DEFAULT_SCHEME), "available")

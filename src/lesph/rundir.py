@@ -152,6 +152,8 @@ class RunDir:
             (d / "checkpoints").mkdir(exist_ok=True)
             io.atomic_write_text(d / "params.toml", dumps_toml(params))
             io.atomic_write_text(d / "versions.json", json.dumps(versions(), indent=2) + "\n")
+            from .cases import get, record_case
+            record_case(get(params["case"]), d)
         except OSError as e:
             raise RunDirError(f"output directory {d} is not writable: {e.strerror or e}") from None
 
@@ -451,6 +453,8 @@ def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, s
     ptoml = d / "params.toml"
     if not ptoml.is_file():
         raise RunDirError(f"cannot restart: {d} has no params.toml (not a lesph run directory)")
+    from .cases import load_run_case
+    load_run_case(d)                          # a case-file run: its recorded copy of the file
     raw = load_toml(ptoml)
     for k, v in (overrides or {}).items():
         if not overridable(k):

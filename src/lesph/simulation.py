@@ -16,7 +16,7 @@ import numpy as np
 
 from . import budget
 from .backends import make as make_backend
-from .cases import CASES
+from .cases import get as get_case
 from .config import ConfigError
 from .diagnostics import Diagnostics
 from .domain import wrap
@@ -61,7 +61,7 @@ class Simulation:
     def __init__(self, params: dict, run_dir: str | os.PathLike | None = None):
         from .rundir import RunDir
         self.params = params
-        self.case = CASES[params["case"]]
+        self.case = get_case(params["case"])
         self.case_params = params[params["case"]]
         self.setup = self.case.setup(self.case_params)
         num = params["numerics"]

@@ -29,9 +29,14 @@ def configuration(params: dict) -> dict:
     """The parameters that decide which kernels a run compiles: the case (its dimension), the
     scheme with its parameters (compile-time options, the default terms), the energy budget
     and the Shepard filter; values such as Re or the resolution only enter at run time."""
+    from .cases import case_file
     scheme = params["scheme"]
-    return {"case": params["case"], "scheme": scheme, scheme: params[scheme],
-            "energy_budget": params["numerics"]["energy_budget"]}
+    out = {"case": params["case"], "scheme": scheme, scheme: params[scheme],
+           "energy_budget": params["numerics"]["energy_budget"]}
+    src = case_file(params["case"])
+    if src is not None:                      # a case file: its contents decide its setup
+        out["case_sha256"] = src[1]
+    return out
 
 
 def small(params: dict) -> dict:
@@ -79,8 +84,11 @@ def ensure(params: dict) -> None:
         return
     print("lesph: compiling the kernels of this configuration (once; they are cached)",
           file=sys.stderr, flush=True)
+    from .cases import case_file
+    src = case_file(params["case"])
+    payload = {"params": params, "case_file": str(src[0]) if src else None}
     try:
-        r = subprocess.run([sys.executable, "-m", "lesph.warm"], input=json.dumps(params),
+        r = subprocess.run([sys.executable, "-m", "lesph.warm"], input=json.dumps(payload),
                            capture_output=True, text=True, timeout=TIMEOUT_S,
                            env=serial_env())
     except (OSError, subprocess.SubprocessError):
@@ -94,8 +102,12 @@ def ensure(params: dict) -> None:
 
 
 def main() -> int:
+    from .cases import load_file
     from .simulation import Simulation
-    sim = Simulation(small(json.loads(sys.stdin.read())))
+    payload = json.loads(sys.stdin.read())
+    if payload["case_file"]:
+        load_file(payload["case_file"])
+    sim = Simulation(small(payload["params"]))
     sim.initialise()
     sim.step()
     sim.record()
