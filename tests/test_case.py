@@ -116,6 +116,18 @@ BAD_FILES = [
             return {"x": None}["y"]
         case = Case("bad", setup, particles)
         """), ["badparticles.py:6", "particles()", "KeyError"]),
+    ("smallbox.py", textwrap.dedent("""\
+        import numpy as np
+        from lesph.case import Case, Setup, Box, Particles, lattice, smoothing_length
+        def setup(p):
+            return Setup(dim=2, box=Box((0, 0), (1, 1), (True, True)), dx=1 / 8,
+                         h=smoothing_length(1 / 8), rho0=1.0, c0=10.0, nu=0.01, U=1.0)
+        def particles(p, s):
+            x = lattice((0, 0), (1, 1), 1 / 8)
+            n = x.shape[1]
+            return Particles(x, 0 * x, np.ones(n), np.ones(n), np.arange(n))
+        case = Case("small", setup, particles)
+        """), ["case small", "shorter than 3 cutoffs"]),
 ]
 
 

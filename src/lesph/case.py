@@ -39,11 +39,12 @@ import numpy as np
 from .config import ConfigError, Param
 from .domain import Box
 from .kernels import kernel_radius, smoothing_length
+from .particle_file import read_particles
 from .particles import FLUID, WALL, Particles
 from .schemes.base import Setup
 
 __all__ = ["Box", "Case", "ConfigError", "FLUID", "Param", "Particles", "Setup", "WALL",
-           "kernel_radius", "lattice", "smoothing_length"]
+           "kernel_radius", "lattice", "read_particles", "smoothing_length"]
 
 
 class Case:

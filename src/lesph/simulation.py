@@ -67,8 +67,11 @@ class Simulation:
         num = params["numerics"]
         self.backend = make_backend(num["backend"], num["threads"])
         self.comm = comm()
-        self.nlist = NeighbourList(self.setup.box, kernel_radius(self.setup.h),
-                                   num["neighbour_skin"] * self.setup.dx, self.backend)
+        try:
+            self.nlist = NeighbourList(self.setup.box, kernel_radius(self.setup.h),
+                                       num["neighbour_skin"] * self.setup.dx, self.backend)
+        except ValueError as e:              # a box too small for the kernel (a case file's)
+            raise ConfigError(f"case {params['case']}: {e}") from None
         # under mpiexec (any rank count, 1 included) this rank's block of the box; otherwise
         # the single process's empty halo
         self.decomposed = self.comm.parallel

@@ -40,12 +40,14 @@ def configuration(params: dict) -> dict:
 
 
 def small(params: dict) -> dict:
-    """The same configuration at the smallest resolution the case allows, for one step on one
-    thread, with the Shepard filter (if any) at every step."""
-    from .cases import taylor_green
+    """The same configuration at the smallest resolution a built-in case allows (a case file's
+    at its own), for one step on one thread, with the Shepard filter (if any) at every
+    step."""
+    from .cases import BUILT_IN, taylor_green
     p = json.loads(json.dumps(params))
     case = p[p["case"]]
-    if "L_dx" in case:
+    # a built-in case's L_dx is its resolution; a case file's parameters mean what it says
+    if "L_dx" in case and p["case"] in BUILT_IN:
         # 16: also what the packing (its own skin of 1 dx) needs for three cells
         case["L_dx"] = max(16, taylor_green.min_resolution(p["numerics"]["neighbour_skin"]))
     p["time"].update(max_steps=1)
