@@ -80,6 +80,29 @@ def tensor_sum(P, a, b):
                     axis=1).reshape(P.n, d, d)
 
 
+def sgs_rate(G, model):
+    """The subgrid model's rate D_m of each particle's gradient G (n, d, d), by NumPy (the
+    singular values by LAPACK's SVD): docs/physics.md §2.6."""
+    n, d, _ = G.shape
+    g = np.zeros((n, 3, 3))
+    g[:, :d, :d] = G
+    S = 0.5 * (g + np.transpose(g, (0, 2, 1)))
+    if model == "wale":
+        g2 = g @ g
+        Sd = 0.5 * (g2 + np.transpose(g2, (0, 2, 1))) \
+            - np.trace(g2, axis1=1, axis2=2)[:, None, None] / 3.0 * np.eye(3)
+        a, b = (Sd * Sd).sum(axis=(1, 2)), (S * S).sum(axis=(1, 2))
+        return a ** 1.5 / (b ** 2.5 + a ** 1.25)
+    if model == "vreman":
+        alpha = np.transpose(g, (0, 2, 1))                  # alpha_ij = du_j / dx_i
+        beta = np.transpose(alpha, (0, 2, 1)) @ alpha
+        B = sum(beta[:, p, p] * beta[:, q, q] - beta[:, p, q] ** 2
+                for p, q in ((0, 1), (0, 2), (1, 2)))
+        return np.sqrt(np.maximum(B, 0.0) / (alpha * alpha).sum(axis=(1, 2)))
+    s = np.linalg.svd(g, compute_uv=False)
+    return s[:, 2] * (s[:, 0] - s[:, 1]) * (s[:, 1] - s[:, 2]) / s[:, 0] ** 2
+
+
 def delta_family(P, u, rho, m, c, shifting, corrected_psi, constant_delta):
     """delta-SPH (constant_delta), delta-LES-SPH (neither) and the quasi-Lagrangian
     delta-LES-SPH (shifting, corrected_psi) on the pairs P.  c: constants (h, dx, rho0, c0,
@@ -100,7 +123,9 @@ def delta_family(P, u, rho, m, c, shifting, corrected_psi, constant_delta):
     Linv = np.linalg.inv(B)
     G = Gr @ np.transpose(Linv, (0, 2, 1))          # G[a, b] = sum (u_j - u_i)_a (L grad W)_b V_j
     D_norm, _ = strain(G)
-    nu_t = (c["C_S"] * ell) ** 2 * D_norm
+    model = c.get("sgs_model", "smagorinsky")
+    nu_t = (c["C_S"] * ell) ** 2 * (D_norm if model == "smagorinsky" else
+                                    c["kappa2"] * sgs_rate(G, model))
     nu_d = (c["C_delta"] * ell) ** 2 * D_norm
     gL = np.einsum("iab,bi->ai", Linv, grho) if corrected_psi else np.zeros((dim, n))
     du = np.zeros((dim, n))

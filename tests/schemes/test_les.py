@@ -28,6 +28,20 @@ def test_momentum_conserved_per_term(cls, terms, dim, n, seed):
     assert np.abs(f.sum(axis=1)).max() <= 1e-13 * scale
 
 
+@pytest.mark.parametrize("model", ["wale", "vreman", "sigma"])
+@pytest.mark.parametrize("cls", [QLDeltaLES, DeltaLES])
+def test_turbulent_term_of_every_subgrid_model_conserves_momentum(cls, model):
+    """The pair coefficient is the harmonic mean of nu^T_i, nu^T_j (symmetric), so the
+    turbulent term conserves momentum to round-off with any model (3D: sigma is 0 in 2D)."""
+    setup, nl, x, u, rho, m = random_state(3, 14, 2)
+    sch = cls(defaults(cls, sgs_model=model), setup, BE)
+    r = sch.rhs(x, u, rho, m, nl, ("turbulent",))
+    assert np.asarray(sch.last["nu_t"]).max() > 0
+    f = m * r.dudt
+    scale = np.sqrt((f * f).sum(axis=0)).sum()
+    assert scale > 0 and np.abs(f.sum(axis=1)).max() <= 1e-13 * scale
+
+
 @pytest.mark.parametrize("dim,n,seed", STATES)
 @pytest.mark.parametrize("cls,term", [(QLDeltaLES, "diffusion"), (QLDeltaLES, "shifting_flux"),
                                       (DeltaLES, "diffusion")])

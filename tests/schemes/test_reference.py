@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from lesph.schemes import SCHEMES
+from lesph.schemes.les import SGS_KAPPA2
 from lesph.schemes.shifting import R_PST
 from helpers import BE, defaults, random_state
 from schemes import dense
@@ -17,7 +18,9 @@ from schemes import dense
 TOL = 1e-12
 STATES = {2: (20, 11), 3: (14, 12)}          # particles per side, seed
 # every term of the scheme on; "delta_sph+shifting" is delta_sph with its shifting
-OVER = {"ql_delta_les": {"divergence_correction": True}, "delta_sph+shifting": {"shifting": True}}
+OVER = {"ql_delta_les": {"divergence_correction": True}, "delta_sph+shifting": {"shifting": True},
+        **{f"{s}+{m}": {"sgs_model": m} for s in ("ql_delta_les", "delta_les")
+           for m in ("wale", "vreman", "sigma")}}
 
 
 def state(dim):
@@ -32,7 +35,9 @@ def constants(setup, params):
             "n_pst": params.get("n_pst", 4),
             "C_S": params.get("C_S", 0.0), "C_delta": params.get("C_delta", 0.0),
             "delta": params.get("delta", 0.0), "C_s": params.get("C_s", 0.0),
-            "C_I": params.get("C_I", 0.0)}
+            "C_I": params.get("C_I", 0.0),
+            "sgs_model": params.get("sgs_model", "smagorinsky"),
+            "kappa2": SGS_KAPPA2[params.get("sgs_model", "smagorinsky")]}
 
 
 def reference(name, setup, params, pairs, u, rho, m):
@@ -57,7 +62,9 @@ def states(request):
 
 
 @pytest.mark.parametrize("case", ["ql_delta_les", "delta_les", "delta_sph", "delta_sph+shifting",
-                                  "sps"])
+                                  "sps", "ql_delta_les+wale", "ql_delta_les+vreman",
+                                  "ql_delta_les+sigma", "delta_les+wale", "delta_les+vreman",
+                                  "delta_les+sigma"])
 def test_scheme_equals_dense_reference(case, states):
     dim, (setup, nl, x, u, rho, m), pairs = states
     name = case.split("+")[0]
@@ -67,7 +74,7 @@ def test_scheme_equals_dense_reference(case, states):
     ref = reference(name, setup, params, pairs, u, rho, m)
     r = sch.rhs(x, u, rho, m, nl)
     terms = ref["terms"]
-    assert ("du" in sch.last) == (case in ("ql_delta_les", "delta_sph+shifting"))
+    assert ("du" in sch.last) == (name == "ql_delta_les" or case == "delta_sph+shifting")
     errs = {"dx/dt": rel(r.dxdt, ref["dxdt"]),
             "du/dt": rel(r.dudt, sum(v for (k, t), v in terms.items()
                                      if k == "dudt" and t in sch.default_terms())),
@@ -81,8 +88,12 @@ def test_scheme_equals_dense_reference(case, states):
                  "tau/rho^2": rel(last["A"], tau)}
     elif name != "delta_sph":
         errs |= {"||D||": rel(last["D_norm"], ref["D_norm"]),
-                 "nu^T": rel(last["nu_t"], ref["nu_t"]),
                  "nu^delta": rel(last["nu_delta"], ref["nu_delta"])}
+        if case.endswith("+sigma") and dim == 2:
+            # the sigma model vanishes in any plane flow: no eddy viscosity, no turbulent term
+            assert np.abs(last["nu_t"]).max() == 0.0 and np.abs(ref["nu_t"]).max() == 0.0
+        else:
+            errs["nu^T"] = rel(last["nu_t"], ref["nu_t"])
     if "du" in last:
         errs["du"] = rel(last["du"], ref["du"])
         clamped = np.sqrt((ref["du"] ** 2).sum(axis=0)) > 0.5 * setup.U * (1 - 1e-12)

@@ -277,6 +277,8 @@ def test_wall_passes_declare_what_they_read_at_neighbours(case, scheme):
             P = p.In(*(geo[g] if g in geo else src[g] if g in src else sch.consts[g]
                        for g in p.In._fields))
             out = allocate(BE, p.Out, st.n, sch.dim, len(sch.budget_terms), True)
+            for o in out:          # slots a body leaves alone (another pass's budget column)
+                o[...] = 0.0       # must not carry the garbage of an empty allocation
             BE.launch(bodies[k], st.n, P, out)
             finite = all(np.isfinite(o[i] if kind == POWER else o[..., i]).all()
                          for o, kind in zip(out, p.Out.KINDS.values()))

@@ -22,9 +22,9 @@ from . import rates
 from .rates import rates_inputs
 from .stages import Pass
 
-ClosuresIn = inputs("ClosuresIn", "u V C_S C_delta ell", __name__)
+ClosuresIn = inputs("ClosuresIn", "u V C_S C_T C_delta ell", __name__)
 ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_delta=SCALAR)
-RatesIn = rates_inputs("RatesIn", "u rho p V D_norm C_S C_delta ell rho0 nu K", __name__)
+RatesIn = rates_inputs("RatesIn", "u rho p V D_norm nu_t C_S C_delta ell rho0 nu K", __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 
 
@@ -37,7 +37,8 @@ class DeltaLES(DeltaLESBase):
     WEIGHTED_TERMS = rates.TERMS
     STAGES = (
         EOS,
-        Pass("closures", lambda s, terms: closures_body(s.dim, False, False),
+        Pass("closures", lambda s, terms: closures_body(
+                 s.dim, False, False, SGS=s.params["sgs_model"]),
              ClosuresIn, ClosuresOut, reads=("x", "u", "V"),
              reduce=(("nu_t_max", "max", "nu_t"), ("nu_delta_max", "max", "nu_delta")),
              source="Headway eqs. 16, 20, 21; docs/physics.md §2.3, §3"),

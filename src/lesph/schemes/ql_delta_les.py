@@ -32,10 +32,12 @@ from .rates import BUDGET_COLUMNS, TERMS, rates_inputs
 from .shifting import N_PST, R_PST, shifting_constants
 from .stages import Pass
 
-ClosuresIn = inputs("ClosuresIn", "u rho V C_S C_delta ell Ma c0 U_max R_pst W_dx", __name__)
+ClosuresIn = inputs("ClosuresIn", "u rho V C_S C_T C_delta ell Ma c0 U_max R_pst W_dx",
+                    __name__)
 ClosuresOut = outputs("ClosuresOut", __name__, D_norm=SCALAR, nu_t=SCALAR, nu_delta=SCALAR,
                       gL=VECTOR, du=VECTOR, dxdt=VECTOR)
-RatesIn = rates_inputs("RatesIn", "u du rho p V gL D_norm C_S C_delta ell rho0 nu K", __name__)
+RatesIn = rates_inputs("RatesIn", "u du rho p V gL D_norm nu_t C_S C_delta ell rho0 nu K",
+                       __name__)
 RatesOut = outputs("RatesOut", __name__, drho=SCALAR, acc=VECTOR, pw=POWER)
 
 
@@ -63,7 +65,8 @@ class QLDeltaLES(DeltaLESBase):
     SNAPSHOT = {**DeltaLESBase.SNAPSHOT, "du": "delta_u"}
     STAGES = (
         EOS,
-        Pass("closures", lambda s, terms: closures_body(s.dim, True, True, s.params["n_pst"]),
+        Pass("closures", lambda s, terms: closures_body(
+                 s.dim, True, True, s.params["n_pst"], s.params["sgs_model"]),
              ClosuresIn, ClosuresOut, reads=("x", "u", "rho", "V"),
              reduce=(("nu_t_max", "max", "nu_t"), ("nu_delta_max", "max", "nu_delta")),
              source="Headway eqs. 16, 18, 20, 21, 23, 24; docs/physics.md §2.1-2.4"),

@@ -57,7 +57,7 @@ def budget_columns(budget_terms) -> tuple[int, ...]:
 
 @lru_cache(maxsize=None)
 def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=False,
-               columns=(), SELECT=False, HYDROSTATIC=False, WALLS=False):
+               columns=(), SELECT=False, HYDROSTATIC=False, WALLS=False, SGS_NU=False):
     """The rates body of ``terms`` (a subset of TERMS).  ``columns``: where each of
     BUDGET_COLUMNS goes in the power array pw (budget_columns of the scheme's BUDGET_TERMS).
     SELECT: every term is also multiplied by its run-time weight ``w_<term>`` (1 or 0), so that
@@ -69,11 +69,13 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
     §11.3): a wall particle's own gradient reaches wall particles out of the fluid's reach, whose
     extrapolated state is undefined; and the continuity term takes a wall neighbour's
     ``u_div`` (its normal velocity mirrored, its tangential one 0 on a resting wall and the
-    fluid's Shepard mean along a sliding one; docs/physics.md §11.1).
+    fluid's Shepard mean along a sliding one; docs/physics.md §11.1).  SGS_NU: the turbulent
+    term's alpha_ij is the harmonic mean of nu^T_i, nu^T_j (input nu_t, a subgrid model other
+    than Smagorinsky's, docs/physics.md §2.6) instead of (C_S ell)^2 times that of ||D||.
 
     Inputs: geometry, u, rho, p, V, rho0, nu, K, the weights; du (TRANSPORT); gL
-    (PSI_CORRECTED); D_norm, C_S, C_delta, ell (LES terms); delta_ij (CONSTANT_DELTA: its
-    constant value).  Outputs: drho, acc, pw."""
+    (PSI_CORRECTED); D_norm, C_S, C_delta, ell (LES terms); nu_t (SGS_NU); delta_ij
+    (CONSTANT_DELTA: its constant value).  Outputs: drho, acc, pw."""
     (CONTINUITY, SHIFT_FLUX, DIFFUSION, PRESSURE, VISCOUS, TURBULENT, SHIFT_MOMENTUM,
      DIV_CORRECTION) = (t in terms for t in TERMS)
     (Q_CONT, Q_FLUX, Q_DIFF, Q_PRES, Q_VISC, Q_TURB, Q_SMOM, Q_DIVC, Q_CSHIFT) = (
@@ -89,7 +91,9 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
         du_i = load(P.du, i) if TRANSPORT else zero()
         gL_i = load(P.gL, i) if PSI_CORRECTED else zero()
         D_i = P.D_norm[i] if LES_D else 0.0
-        c = (u_i, du_i, gL_i, P.rho[i], P.p[i], D_i, dot(u_i, u_i))
+        # the pair's nu^T from the particles' own (a subgrid model) or from ||D|| (Smagorinsky)
+        T_i = P.nu_t[i] if SGS_NU else D_i
+        c = (u_i, du_i, gL_i, P.rho[i], P.p[i], D_i, dot(u_i, u_i), T_i)
         # drho, acc, the coefficient of u_i from the du terms, then the budget sums over j:
         # d rho_i/dt of the density terms and u_i . a_i of the momentum terms
         acc = (0.0, zero(), 0.0, (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0, 0.0))
@@ -97,7 +101,7 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
 
     @inline
     def pair(c, acc, j, x_ji, r2, r, F, P):
-        u_i, du_i, gL_i, rho_i, p_i, D_i, u2_i = c
+        u_i, du_i, gL_i, rho_i, p_i, D_i, u2_i, T_i = c
         drho, a, cu_i, e, k = acc
         e_cont, e_cshift, e_flux, e_diff = e
         k_pres, k_visc, k_turb, k_smom, k_divc = k
@@ -152,7 +156,11 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
             cg += cp
             k_pres += cp * ug
         if VISCOUS or TURBULENT:
-            nu_t_ij = w_turb * smagorinsky_viscosity(P.C_S, P.ell, D_ij) if TURBULENT else 0.0
+            if TURBULENT:
+                nu_t_ij = w_turb * (harmonic_mean_ij(T_i, P.nu_t[j]) if SGS_NU
+                                    else smagorinsky_viscosity(P.C_S, P.ell, D_ij))
+            else:
+                nu_t_ij = 0.0
             nu_ij = w_visc * P.nu if VISCOUS else 0.0
             a_ij = nu_ij + nu_t_ij
             pi = pi_ij(dot(u_ji, x_ji), r2)
@@ -180,7 +188,7 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
 
     @inline
     def finish(i, c, acc, P, O):
-        u_i, du_i, gL_i, rho_i, p_i, D_i, u2_i = c
+        u_i, du_i, gL_i, rho_i, p_i, D_i, u2_i, T_i = c
         drho, a, cu_i, e, k = acc
         e_cont, e_cshift, e_flux, e_diff = e
         k_pres, k_visc, k_turb, k_smom, k_divc = k
@@ -210,7 +218,7 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
 
     opts = (f"terms={tuple(sorted(terms))},transport={TRANSPORT},psi_corrected={PSI_CORRECTED},"
             f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns},select={SELECT},"
-            f"hydrostatic={HYDROSTATIC},walls={WALLS}")
+            f"hydrostatic={HYDROSTATIC},walls={WALLS}" + (",sgs_nu=True" if SGS_NU else ""))
     return pair_gather(v, init, pair, finish, "schemes.rates", f"DIM={DIM},{opts}",
                        coincident=False)
 
@@ -220,7 +228,8 @@ def for_scheme(scheme, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA):
     compiled, select = scheme.compiled(terms)
     return rates_body(scheme.dim, compiled, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA,
                       scheme.budget, budget_columns(scheme.BUDGET_TERMS), select,
-                      scheme.setup.walls and not PSI_CORRECTED, scheme.setup.walls)
+                      scheme.setup.walls and not PSI_CORRECTED, scheme.setup.walls,
+                      scheme.params.get("sgs_model", "smagorinsky") != "smagorinsky")
 
 
 def rates_inputs(name: str, fields: str, module: str):
