@@ -101,7 +101,11 @@ def can_mount_tmpfs(where: Path) -> bool:
 
 
 def test_real_full_filesystem(tmp_path):
-    """The issue's reproduction: L/dx = 60 snapshots every 0.02 on a 3 MB filesystem."""
+    """On a real 3 MB filesystem: the issue's reproduction (L/dx = 60, snapshots every 0.02:
+    about 80 MB) is refused before anything is written (exit 2, one line); a run whose outputs
+    fit (L/dx = 24) but whose disk is filled behind its back once its first snapshot is out
+    ends at its next write with one line, exit 4, and every file it left readable."""
+    import time
     mnt = tmp_path / "small"
     mnt.mkdir()
     if not can_mount_tmpfs(mnt):
@@ -112,7 +116,26 @@ def test_real_full_filesystem(tmp_path):
                             "--set", "output.checkpoint_every=0.1", "--quiet", "--out",
                             str(mnt / "run")], cwd=tmp_path, capture_output=True, text=True,
                            timeout=TIMEOUT)
-        one_line(r, str(mnt / "run"))
-        readable(mnt / "run")
+        assert r.returncode == 2, r.stderr
+        errors = [ln for ln in r.stderr.splitlines() if ln.startswith("lesph: error:")]
+        assert len(errors) == 1 and "would take about" in errors[0] and "free" in errors[0]
+        assert "Traceback" not in r.stderr and list(mnt.iterdir()) == []
+        run = mnt / "run"
+        p = subprocess.Popen([sys.executable, "-m", "lesph", "run", "taylor_green", "--set",
+                              "taylor_green.L_dx=24", "--set", "taylor_green.start=lattice",
+                              "--set", "scheme=delta_sph", "--set", "numerics.threads=1",
+                              "--set", "time.t_end=0.5", "--set", "output.snapshot_every=0.05",
+                              "--set", "output.checkpoint_every=0.25", "--quiet", "--out",
+                              str(run)], cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+        deadline = time.time() + TIMEOUT
+        while not (run / "particles" / "snap_00000.vtp").exists() and p.poll() is None:
+            assert time.time() < deadline
+            time.sleep(0.01)
+        free = os.statvfs(mnt)
+        with open(mnt / "filler", "wb") as f:        # all but 4 kB of what is left
+            f.write(b"\0" * max(0, free.f_bavail * free.f_frsize - 4096))
+        err = p.communicate(timeout=TIMEOUT)[1]
+        one_line(subprocess.CompletedProcess(p.args, p.returncode, "", err), str(run))
+        readable(run)
     finally:
         subprocess.run(["umount", str(mnt)], capture_output=True)

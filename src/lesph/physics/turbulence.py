@@ -42,6 +42,16 @@ def harmonic_mean_ij(a, b):
 # Smagorinsky's (lesph.schemes.les.SGS_KAPPA2).  docs/physics.md §2.6.
 
 @physics
+def _gram(g):
+    """The independent entries (00, 11, 22, 01, 02, 12) of g g^T (row Gram matrix) of a 3 x 3
+    g: the beta of Vreman's model, and a matrix with the squared singular values of g as
+    eigenvalues."""
+    return (g[0] * g[0] + g[1] * g[1] + g[2] * g[2], g[3] * g[3] + g[4] * g[4] + g[5] * g[5],
+            g[6] * g[6] + g[7] * g[7] + g[8] * g[8], g[0] * g[3] + g[1] * g[4] + g[2] * g[5],
+            g[0] * g[6] + g[1] * g[7] + g[2] * g[8], g[3] * g[6] + g[4] * g[7] + g[5] * g[8])
+
+
+@physics
 def wale_rate_i(g):
     """D_w = (S^d:S^d)^(3/2) / ((S:S)^(5/2) + (S^d:S^d)^(5/4)) with S = (g + g^T)/2 and
     S^d = (g^2 + (g^2)^T)/2 - tr(g^2) I/3, the traceless symmetric part of g^2 (0 where both
@@ -76,12 +86,7 @@ def vreman_rate_i(g):
     with the filter width taken out into ell; docs/physics.md §2.6].  Zero for
     pure shear.  Units: 1/s."""
     # beta_ij = sum_m alpha_mi alpha_mj = sum_m g_im g_jm
-    b00 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2]
-    b11 = g[3] * g[3] + g[4] * g[4] + g[5] * g[5]
-    b22 = g[6] * g[6] + g[7] * g[7] + g[8] * g[8]
-    b01 = g[0] * g[3] + g[1] * g[4] + g[2] * g[5]
-    b02 = g[0] * g[6] + g[1] * g[7] + g[2] * g[8]
-    b12 = g[3] * g[6] + g[4] * g[7] + g[5] * g[8]
+    b00, b11, b22, b01, b02, b12 = _gram(g)
     aa = b00 + b11 + b22
     B = b00 * b11 - b01 * b01 + b00 * b22 - b02 * b02 + b11 * b22 - b12 * b12
     if aa <= 0.0 or B <= 0.0:
@@ -93,17 +98,12 @@ def vreman_rate_i(g):
 def sigma_rate_i(g):
     """D_sigma = sigma_3 (sigma_1 - sigma_2)(sigma_2 - sigma_3) / sigma_1^2, sigma_1 >= sigma_2
     >= sigma_3 the singular values of g (sigma_1, sigma_2 the square roots of the two largest
-    eigenvalues of g^T g in closed form, Smith 1961; sigma_3 = |det g| / (sigma_1 sigma_2)),
+    eigenvalues of g g^T in closed form, Smith 1961; sigma_3 = |det g| / (sigma_1 sigma_2)),
     0 where g = 0   [Nicoud, Baya Toda, Cabrit, Bose & Lee 2011;
     docs/physics.md §2.6].  Zero for any 2D gradient (sigma_3 = 0), pure shear and solid
     rotation.  Units: 1/s."""
-    # A = g^T g (symmetric, positive semi-definite)
-    a00 = g[0] * g[0] + g[3] * g[3] + g[6] * g[6]
-    a11 = g[1] * g[1] + g[4] * g[4] + g[7] * g[7]
-    a22 = g[2] * g[2] + g[5] * g[5] + g[8] * g[8]
-    a01 = g[0] * g[1] + g[3] * g[4] + g[6] * g[7]
-    a02 = g[0] * g[2] + g[3] * g[5] + g[6] * g[8]
-    a12 = g[1] * g[2] + g[4] * g[5] + g[7] * g[8]
+    # A = g g^T: the same eigenvalues as g^T g (symmetric, positive semi-definite)
+    a00, a11, a22, a01, a02, a12 = _gram(g)
     q = (a00 + a11 + a22) / 3.0
     if q <= 0.0:
         return 0.0
