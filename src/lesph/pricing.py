@@ -12,8 +12,8 @@ would not fit on its disk   [docs/usage.md, "Pricing a run"].
   itself, with its thread count, after one untimed step (the first pays for loading the
   compiled kernels); the median step time times the number of steps.  Snapshots and
   checkpoints are not in it (a few seconds each at 10^6 particles).
-* **Disk**: the snapshots (:func:`lesph.io.vtk.vtp_size` of the run's own fields, times their
-  number from the schedule), the checkpoints (their arrays; ``output.checkpoint_keep`` of them,
+* **Disk**: the snapshots (:func:`lesph.io.vtk.vtp_size` of the run's own fields, from the
+  state and the scheme's declared outputs, times their number from the schedule), the checkpoints (their arrays; ``output.checkpoint_keep`` of them,
   and one more while the next is written) and the time series.
 """
 
@@ -89,13 +89,22 @@ def particle_count(sim) -> int:
     return int(sum(sim.comm.allgather(owned))) if sim.decomposed else int(owned)
 
 
+def snapshot_layout(sim) -> dict[str, tuple[int, int]]:
+    """(components, bytes per value) of each field of the run's snapshots: the state's (their
+    arrays) and the scheme's (their declared kinds, float64), without evaluating anything."""
+    st = sim.state
+    out = {name: (int(np.prod(a.shape[:-1], dtype=np.int64)), a.dtype.itemsize)
+           for name, a in (("velocity", st.u), ("rho", st.rho), ("m", st.m), ("id", st.id),
+                           ("kind", st.kind))}
+    return out | {name: (c, 8) for name, c in sim.scheme.snapshot_components().items()}
+
+
 def outputs(sim, steps: int | None = None) -> Outputs:
     """The disk of an initialised run's outputs from its time to t_end; ``steps`` (when known)
-    sizes the time series.  Evaluates one right-hand side (the snapshot's fields)."""
+    sizes the time series."""
     op, tp = sim.op, sim.tp
     n = particle_count(sim)
-    fields = sim.fields()
-    snap = vtp_size(n, fields, sim.setup.dim)
+    snap = vtp_size(n, snapshot_layout(sim), sim.setup.dim)
     t_end = tp["t_end"]
     count = snapshot_count(sim.t, t_end, op["snapshot_every"])
     if tp["max_steps"] > 0:

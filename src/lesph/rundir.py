@@ -421,7 +421,7 @@ def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=No
     if warm:
         _warm(params)
     # every refusal before anything is written: the interpolation refuses a source of another
-    # geometry, the disk check outputs that would not fit
+    # geometry, the disk check outputs that would not fit (from the layout alone: no RHS)
     sim.initialise()
     from .pricing import check_disk
     check_disk(sim, run_dir)

@@ -87,6 +87,8 @@ def _run_pass(sch, k, fields, nl):
                for f in p.In._fields))
     n = fields["x"].shape[1]
     out = allocate(BE, p.Out, n, sch.dim, len(sch.BUDGET_TERMS), sch.budget)
+    for o in out:                  # no garbage of an empty allocation in a slot left alone
+        o[...] = 0.0
     BE.launch(body, n, P, out)
     return out
 

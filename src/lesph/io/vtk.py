@@ -171,19 +171,17 @@ def write_vtp(path: PathLike, points: np.ndarray, point_data: Mapping[str, np.nd
         w(b"</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n")
 
 
-def vtp_size(n: int, point_data: Mapping[str, np.ndarray], dim: int) -> int:
-    """Bytes of the :func:`write_vtp` file of ``n`` particles with fields of the names, dtypes
-    and component counts of ``point_data`` (arrays of any length: only their layout is used),
-    up to the XML tags (~100 bytes a field): each array is a UInt64 byte count and its values,
-    base64-encoded (4 characters per 3 bytes); points are 3 Float64, connectivity and offsets
+def vtp_size(n: int, layout: Mapping[str, tuple[int, int]], dim: int) -> int:
+    """Bytes of the :func:`write_vtp` file of ``n`` particles whose fields have the
+    (components, bytes per value) of ``layout``, up to the XML tags (~100 bytes a field): each
+    array is a UInt64 byte count and its values, base64-encoded (4 characters per 3 bytes); a
+    ``dim``-component vector is written with 3; points are 3 Float64, connectivity and offsets
     Int64."""
     def b64(raw: int) -> int:
         return 4 * (-(-(8 + raw) // 3))
     total = 0
-    for name, value in point_data.items():
-        arr = np.asarray(value)
-        _, _, ncomp = _field_for_vtk(name, arr, arr.shape[-1], dim)
-        total += b64(n * ncomp * arr.dtype.itemsize) + 100
+    for ncomp, itemsize in layout.values():
+        total += b64(n * (3 if ncomp == dim else ncomp) * itemsize) + 100
     return total + b64(24 * n) + 2 * b64(8 * n) + 600
 
 

@@ -8,7 +8,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..domain import Box
-from ..gather import SCALAR, body, inputs, outputs
+from ..gather import MATRIX, SCALAR, VECTOR, body, inputs, outputs
 from ..halo import Halo
 from ..operators import geometry
 from ..physics.eos import particle_volume_i, pressure_linear_i
@@ -217,6 +217,14 @@ class Scheme:
 
     def after_step(self, sim) -> None:
         """Hook run at the end of every step (e.g. a density filter); default: nothing."""
+
+    def snapshot_components(self) -> dict[str, int]:
+        """The components of each field :meth:`fields` returns (float64 all), from the passes'
+        declared output kinds, without evaluating anything: 1 for a scalar, DIM for a vector,
+        DIM^2 for a matrix."""
+        kinds = {f: k for p in self.stages for f, k in p.Out.KINDS.items()}
+        size = {SCALAR: 1, VECTOR: self.dim, MATRIX: self.dim * self.dim}
+        return {"p": 1, "V": 1} | {name: size[kinds[f]] for f, name in self.SNAPSHOT.items()}
 
     def fields(self, x, u, rho, m, nlist, kind=None) -> dict[str, np.ndarray]:
         """Per-particle fields for snapshots, as host arrays: p, V and the scheme's SNAPSHOT
