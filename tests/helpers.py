@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 
 from lesph.backends import make
-from lesph.cases import taylor_green
+from lesph.case import lattice as case_lattice
 from lesph.domain import Box
 
 # the CPU backend of the tests (keeps the process's thread count)
@@ -16,7 +16,7 @@ BE = make("cpu", None)
 def lattice(n, L=1.0, dim=2):
     """The cell-centred lattice of n^dim particles in [0, L)^dim and its spacing."""
     dx = L / n
-    return taylor_green.lattice(n, dx, dim), dx
+    return case_lattice((0.0,) * dim, (L,) * dim, dx), dx
 
 
 def defaults(cls, **over):

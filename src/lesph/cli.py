@@ -297,9 +297,9 @@ def cmd_run(args) -> int:
 
 
 def _show(title: str, spec: dict) -> None:
+    from .config import format_value
     print(f"[{title}]")
     for k, p in spec.items():
-        from .config import format_value
         print(f"  {k + ' = ' + format_value(p.default):<30} # {p.doc}")
 
 

@@ -85,7 +85,7 @@ def snapshot_count(t0: float, t_end: float, every: float) -> int:
 
 def particle_count(sim) -> int:
     """Particles of the whole run (every rank's owned ones under MPI)."""
-    owned = sim.halo.owned(sim.state.n) if hasattr(sim.halo, "owned") else sim.state.n
+    owned = sim.halo.owned(sim.state.n)
     return int(sum(sim.comm.allgather(owned))) if sim.decomposed else int(owned)
 
 

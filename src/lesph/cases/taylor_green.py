@@ -25,6 +25,7 @@ from ..config import ConfigError, Param
 from ..domain import Box
 from ..kernels import kernel_radius, smoothing_length
 from ..particles import Particles
+from ..case import lattice
 from ..schemes.base import Setup
 from . import resolution
 
@@ -132,17 +133,10 @@ def exact_umax(params: dict, setup: Setup, t):
     return params["U"] * np.exp(-2.0 * setup.nu * k * k * np.asarray(t, dtype=float))
 
 
-def lattice(L_dx: int, dx: float, dim: int = 2) -> np.ndarray:
-    """Cell-centred Cartesian lattice (dim, L_dx^dim) of spacing dx in [0, L_dx dx)^dim."""
-    g = (np.arange(L_dx) + 0.5) * dx
-    grids = np.meshgrid(*([g] * dim), indexing="ij")
-    return np.vstack([a.ravel() for a in grids])
-
-
 def perturbed_lattice(params: dict, setup: Setup, dim: int) -> np.ndarray:
     """The lattice of spacing dx, each coordinate moved by a uniform random +- perturb dx
     (seed ``seed``) and wrapped into the box."""
-    x = lattice(params["L_dx"], setup.dx, dim)
+    x = lattice(setup.box.lo, setup.box.hi, setup.dx)
     if params["perturb"] > 0:
         rng = np.random.default_rng(params["seed"])
         x += params["perturb"] * setup.dx * rng.uniform(-1.0, 1.0, size=x.shape)
