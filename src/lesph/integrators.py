@@ -45,6 +45,7 @@ class RK4:
     def __init__(self, backend):
         self.backend = backend
         self._key = None
+        self._power_key = None
         self.power = None
 
     def _stage_buffers(self, x, rho):
@@ -54,6 +55,14 @@ class RK4:
             self._key = key
             self._stage = (be.empty(x.shape), be.empty(x.shape), be.empty(rho.shape))
         return self._stage
+
+    def _power_buffers(self, shape):
+        """(sum, zeros): the per-particle sum_s b_s P_s and zeros its first term adds to,
+        (n_owned, terms) each, kept between steps."""
+        if self._power_key != shape:
+            self._power_key = shape
+            self._powers = (self.backend.empty(shape), self.backend.zeros(shape))
+        return self._powers
 
     def _update(self, y, y0, a, k) -> None:
         """y = y0 + a k, elementwise (flat views of contiguous arrays)."""
@@ -68,12 +77,15 @@ class RK4:
         for the time step).  If the rates carry term powers, ``self.power`` is sum_s b_s P_s
         afterwards, so that dt * power integrates the budget with the method's own weights
         [docs/physics.md §7]: the budget is then exact for an augmented variable dQ/dt = P,
-        and E - E(0) - Q is the method's error (4th order).
+        and E - E(0) - Q is the method's error (4th order).  The weighted powers are
+        accumulated per particle, ((b_0 P_0i + b_1 P_1i) + b_2 P_2i) + b_3 P_3i in stage order,
+        and summed over particles once, exactly, at the end of the step.
         """
         be = self.backend
         xs, us, rs = self._stage_buffers(x, rho)
         new = (be.empty(x.shape), be.empty(u.shape), be.empty(rho.shape))
         self.power = None
+        acc = None
         k = first_rates if first_rates is not None else rhs(x, u, rho, 0)
         stages = len(self.b)
         for s in range(stages):
@@ -83,10 +95,12 @@ class RK4:
             # y_{n+1} = y_n + sum_s (dt b_s) k_s, summed in stage order
             for y, y0, r in zip(new, (x, u, rho) if s == 0 else new, rates):
                 self._update(y, y0, dt * self.b[s], r)
-            if k.power is not None:
+            if k.power_i is not None:
                 # the quadrature of the budget: the step's weights applied to the stage powers
-                w = self.b[s] * k.power
-                self.power = w if self.power is None else self.power + w
+                first = acc is None
+                if first:
+                    acc, zeros = self._power_buffers(k.power_i.shape)
+                self._update(acc, zeros if first else acc, self.b[s], k.power_i)
             if s + 1 < stages:
                 # the next stage state y_n + dt a_{s+1,s} k_s; x first: a scheme's dx/dt may
                 # be the stage velocity array itself (dx/dt = u), overwritten next
@@ -98,4 +112,6 @@ class RK4:
                         be.copyto(ys, y0)
                 wrap(xs)
         wrap(new[0])
+        if acc is not None:
+            self.power = k.sum(acc, axis=0)
         return new

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -46,13 +47,21 @@ class Setup:
 @dataclass
 class Rates:
     """Time derivatives of the integrated state: dx/dt (DIM, n), du/dt (DIM, n), drho/dt (n,);
-    with the energy budget on, also ``power``: P_X of every term X of the scheme's BUDGET_TERMS
-    (W, summed over particles) [docs/physics.md §7]."""
+    with the energy budget on, also ``power_i``: P_X of every term X of the scheme's
+    BUDGET_TERMS on each owned particle (W, (n_owned, terms)), and ``sum``, the exact,
+    order-independent sum over particles of every process (:meth:`lesph.halo.Halo.sum`)
+    [docs/physics.md §7]."""
 
     dxdt: np.ndarray
     dudt: np.ndarray
     drhodt: np.ndarray
-    power: np.ndarray | None = None
+    power_i: np.ndarray | None = None
+    sum: Callable | None = None
+
+    @property
+    def power(self) -> np.ndarray | None:
+        """P_X summed over particles (W), or None without the budget."""
+        return None if self.power_i is None else self.sum(self.power_i, axis=0)
 
 
 EOSIn = inputs("EOSIn", "rho m rho0 c0", __name__, geometry=False)
@@ -167,7 +176,9 @@ class Scheme:
         f = self.run("rhs", self.stages, terms, x, u, rho, m, nlist, kind, later_stage=stage > 0)
         self.last = f
         dxdt, dudt, drhodt = (f[k] for k in self.rate_fields)
-        return Rates(dxdt, dudt, drhodt, self.scalars.get("power") if self.budget else None)
+        if not self.budget:
+            return Rates(dxdt, dudt, drhodt)
+        return Rates(dxdt, dudt, drhodt, self.scalars["power"], self.halo.sum)
 
     def run(self, key: str, stages, terms, x, u, rho, m, nlist, kind=None,
             later_stage: bool = False) -> dict:

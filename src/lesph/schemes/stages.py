@@ -50,7 +50,10 @@ class Pass:
              fields, state fields, earlier outputs or constants of the scheme.
     reads:   per-particle fields the body reads at neighbours j (``x`` is always among them for a
              gather).  Empty for a pointwise pass.
-    reduce:  ``(scalar, "max" | "sum", output)`` reductions over particles after the pass.
+    reduce:  ``(scalar, "max" | "sum", output)`` reductions over particles after the pass.  A
+             max is taken at once; a sum is left per particle (the owned rows of its output)
+             for its consumer to sum when it needs the total: the integrator sums the budget
+             powers once per step, after weighting them by stage [docs/physics.md §7].
     source:  where the equations come from (docs/physics.md section, paper equation), for readers.
     replaces: the outputs are new values of fields that exist already (the boundary passes of
              :mod:`lesph.schemes.walls`: wall values completed, fluid values copied); later
@@ -161,6 +164,7 @@ def run_stages(stages, bodies, outs, backend, halo, state: dict, geometry: tuple
             fresh.difference_update(p.Out._fields)
         for s, op, f in p.reduce:
             a = fields[f]
-            # a max of a scalar per particle; a sum of the power array (n, terms) over particles
-            scalars[s] = halo.max(a) if op == "max" else halo.sum(a, axis=0)
+            # a max of a scalar per particle now; a sum (the power array (n, terms)) left as
+            # its owned rows, summed by the consumer
+            scalars[s] = halo.max(a) if op == "max" else a[:n]
     return fields
