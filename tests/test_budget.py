@@ -57,7 +57,8 @@ def brute_power(dudt, drhodt, u, rho, m, p):
 # delta_sph+shifting in 2D only: its 3D terms are checked against the dense reference in
 # tests/schemes/test_reference.py, and its powers use the same loop as ql_delta_les's (CI time)
 @pytest.mark.parametrize("name,dim", [(n, d) for n in ALL for d in (2, 3)]
-                         + [("delta_sph+shifting", 2)])
+                         + [(v, 2) for v in ("delta_sph+shifting", "delta_sph+morris",
+                                             "sps+morris", "ql_delta_les+both_morris")])
 def test_term_powers_equal_brute_force(name, dim):
     """The in-loop power of every term equals sum_i m_i u_i . a_i + V_i p_i/rho_i drho_i/dt of
     that term's rates as the brute-force NumPy reference evaluates them (tests/schemes/dense.py,
@@ -83,7 +84,7 @@ def test_term_powers_equal_brute_force(name, dim):
     assert np.allclose(r.drhodt, r0.drhodt, rtol=0, atol=1e-13 * np.abs(r0.drhodt).max())
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", ALL + ["ql_delta_les+both_morris"])
 def test_pressure_work_and_dissipation_signs(name):
     """Pressure work + u-part of continuity cancel to round-off for the delta-SPH forms (not
     for SPS's mass-flux continuity); physical and eddy viscosity only remove energy."""

@@ -4,7 +4,7 @@ import pytest
 
 from lesph.physics.momentum import (monaghan_gingold_K, pi_ij, pressure_acceleration_ij,
                                     shifting_divergence_correction_ij, shifting_momentum_ij,
-                                    viscous_acceleration_ij)
+                                    viscous_acceleration_ij, viscous_acceleration_morris_ij)
 
 # two particles; grad_j W_ji = -grad_i W_ij, so pair forces cancel when m_i c_ij = m_j c_ji
 rho_i, rho_j, V_i, V_j, p_i, p_j = 1.01, 0.98, 0.7, 1.3, 0.4, -0.9
@@ -26,6 +26,16 @@ def test_viscous_pair_symmetric_and_K():
     c_ij = viscous_acceleration_ij(0.01, pi, 1.0, rho_i, 8.0, V_j)
     c_ji = viscous_acceleration_ij(0.01, pi, 1.0, rho_j, 8.0, V_i)
     assert m_i * c_ij == pytest.approx(m_j * c_ji, rel=1e-15)
+
+
+def test_morris_pair_symmetric():
+    """m_i c_ij = m_j c_ji and u_ji = -u_ij: the Morris pair forces cancel."""
+    m_i, m_j = rho_i * V_i, rho_j * V_j
+    xg, r2 = 0.37, 0.04                        # x_ji . grad_i W_ij = x_ij . grad_j W_ji >= 0
+    c_ij = viscous_acceleration_morris_ij(0.01, 1.0, rho_i, xg, r2, V_j)
+    c_ji = viscous_acceleration_morris_ij(0.01, 1.0, rho_j, xg, r2, V_i)
+    assert m_i * c_ij == pytest.approx(m_j * c_ji, rel=1e-15)
+    assert c_ij == pytest.approx(2.0 * 0.01 * xg / r2 * V_j / rho_i) and c_ij > 0
 
 
 def test_shifting_momentum_antisymmetric():

@@ -146,9 +146,14 @@ def delta_family(P, u, rho, m, c, shifting, corrected_psi, constant_delta):
                                            * V[j])
     terms[("dudt", "pressure")] = P.sum(-(p[j] + p[i]) / rho[i] * V[j] * g)
     pi = ((u[:, j] - u[:, i]) * x_ji).sum(axis=0) * inv_r2
-    visc = c["rho0"] / rho[i] * K * pi * V[j] * g
-    terms[("dudt", "viscous")] = P.sum(c["nu"] * visc)
-    terms[("dudt", "turbulent")] = P.sum(harmonic(nu_t[i], nu_t[j]) * visc)
+    visc = {"monaghan_gingold": c["rho0"] / rho[i] * K * pi * V[j] * g,
+            # Morris: 2 (rho0/rho_i) sum_j u_ji (x_ji . grad_i W) / r^2 V_j
+            "morris": 2.0 * c["rho0"] / rho[i] * (x_ji * g).sum(axis=0) * inv_r2 * V[j]
+            * (u[:, j] - u[:, i])}
+    terms[("dudt", "viscous")] = P.sum(
+        c["nu"] * visc[c.get("viscous_operator", "monaghan_gingold")])
+    terms[("dudt", "turbulent")] = P.sum(
+        harmonic(nu_t[i], nu_t[j]) * visc[c.get("eddy_operator", "monaghan_gingold")])
     f = c["rho0"] / rho[i] * V[j]
     terms[("dudt", "shifting_momentum")] = P.sum(f * (u[:, j] * P.dot(du[:, j])
                                                       + u[:, i] * P.dot(du[:, i])))
@@ -175,7 +180,7 @@ def sps(P, u, rho, m, c):
            * np.eye(dim)[None])                                  # tau / rho
     A = tau / rho[:, None, None]                                 # tau / rho^2
     u_ij = u[:, i] - u[:, j]
-    eta2 = 0.01 * h * h
+    eta2 = 0.01 * h * h if c.get("viscous_operator", "lo_shao") == "lo_shao" else 0.0
     cv = 4.0 * c["nu"] * m[j] * (-(P.x_ji * g).sum(axis=0)) / ((rho[i] + rho[j]) * (P.r2 + eta2))
     t = np.einsum("pab,bp->ap", A[i], g) + np.einsum("pab,bp->ap", A[j], g)
     terms = {("drhodt", "continuity"): P.sum(m[j] * P.dot(u_ij)),

@@ -42,6 +42,23 @@ def test_turbulent_term_of_every_subgrid_model_conserves_momentum(cls, model):
     assert scale > 0 and np.abs(f.sum(axis=1)).max() <= 1e-13 * scale
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("cls", [QLDeltaLES, DeltaLES])
+def test_morris_operator_conserves_linear_momentum(cls, dim):
+    """With Morris's operator for both parts of alpha_ij the viscous and turbulent pair forces
+    lie along u_ji with a symmetric coefficient: linear momentum to round-off.  (And the
+    option is live: the viscous rates differ from Monaghan-Gingold's.)"""
+    setup, nl, x, u, rho, m = random_state(dim, 14 if dim == 3 else 24, 3)
+    sch = cls(defaults(cls, viscous_operator="morris", eddy_operator="morris"), setup, BE)
+    f = {}
+    for term in ("viscous", "turbulent"):
+        f[term] = m * sch.rhs(x, u, rho, m, nl, (term,)).dudt
+        scale = np.sqrt((f[term] ** 2).sum(axis=0)).sum()
+        assert scale > 0 and np.abs(f[term].sum(axis=1)).max() <= 1e-13 * scale
+    mg = m * cls(defaults(cls), setup, BE).rhs(x, u, rho, m, nl, ("viscous",)).dudt
+    assert np.abs(mg - f["viscous"]).max() > 1e-2 * np.abs(mg).max()
+
+
 @pytest.mark.parametrize("dim,n,seed", STATES)
 @pytest.mark.parametrize("cls,term", [(QLDeltaLES, "diffusion"), (QLDeltaLES, "shifting_flux"),
                                       (DeltaLES, "diffusion")])

@@ -20,7 +20,14 @@ STATES = {2: (20, 11), 3: (14, 12)}          # particles per side, seed
 # every term of the scheme on; "delta_sph+shifting" is delta_sph with its shifting
 OVER = {"ql_delta_les": {"divergence_correction": True}, "delta_sph+shifting": {"shifting": True},
         **{f"{s}+{m}": {"sgs_model": m} for s in ("ql_delta_les", "delta_les")
-           for m in ("wale", "vreman", "sigma")}}
+           for m in ("wale", "vreman", "sigma")},
+        # the Morris viscous operator: alone, for the eddy viscosity alone, and for both
+        "delta_sph+morris": {"viscous_operator": "morris"},
+        "sps+morris": {"viscous_operator": "morris"},
+        "delta_les+morris": {"viscous_operator": "morris"},
+        "ql_delta_les+eddy_morris": {"eddy_operator": "morris"},
+        "ql_delta_les+both_morris": {"viscous_operator": "morris", "eddy_operator": "morris",
+                                     "sgs_model": "wale"}}
 
 
 def state(dim):
@@ -37,6 +44,8 @@ def constants(setup, params):
             "delta": params.get("delta", 0.0), "C_s": params.get("C_s", 0.0),
             "C_I": params.get("C_I", 0.0),
             "sgs_model": params.get("sgs_model", "smagorinsky"),
+            "viscous_operator": params.get("viscous_operator", "monaghan_gingold"),
+            "eddy_operator": params.get("eddy_operator", "monaghan_gingold"),
             "kappa2": SGS_KAPPA2[params.get("sgs_model", "smagorinsky")]}
 
 
@@ -64,7 +73,9 @@ def states(request):
 @pytest.mark.parametrize("case", ["ql_delta_les", "delta_les", "delta_sph", "delta_sph+shifting",
                                   "sps", "ql_delta_les+wale", "ql_delta_les+vreman",
                                   "ql_delta_les+sigma", "delta_les+wale", "delta_les+vreman",
-                                  "delta_les+sigma"])
+                                  "delta_les+sigma", "delta_sph+morris", "sps+morris",
+                                  "delta_les+morris", "ql_delta_les+eddy_morris",
+                                  "ql_delta_les+both_morris"])
 def test_scheme_equals_dense_reference(case, states):
     dim, (setup, nl, x, u, rho, m), pairs = states
     name = case.split("+")[0]

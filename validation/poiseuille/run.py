@@ -5,12 +5,15 @@ Usage (from the repository root, after `pip install -e .`):
 
     python validation/poiseuille/run.py                       # every scheme, H/dx 20 40 80
     python validation/poiseuille/run.py --scheme delta_sph --res 20 40
+    python validation/poiseuille/run.py --operator morris     # the Morris viscous operator
     python validation/poiseuille/run.py --table               # results.md and the figure from data/
 
 The error at time t is max_f |u_x,f - u(y_f, t)| / U over the fluid particles (U = F H^2/(8 nu),
 the steady centreline speed), sampled every 0.02 H^2/nu to t = 0.4 H^2/nu; the table gives it
 at the end and its maximum over the samples, and the order log2(e(H/dx) / e(2 H/dx)).
-Writes data/<scheme>_<res>.csv (t, L_inf, and the final profile in profile_<scheme>_<res>.csv),
+``--operator morris`` sets the schemes' ``viscous_operator`` (and the LES schemes'
+``eddy_operator``) to Morris's operator (docs/physics.md §2.7); its files are named
+<scheme>+morris.  Writes data/<scheme>_<res>.csv (t, L_inf, and the final profile in profile_<scheme>_<res>.csv),
 results.md and poiseuille.png next to this script.  About 12 min on 2 cores for all runs.
 """
 
@@ -28,12 +31,22 @@ SCHEMES = ("ql_delta_les", "delta_les", "delta_sph", "sps")
 T_END, EVERY = 0.4, 0.02          # units of H^2 / nu
 
 
-def run(scheme: str, res: int) -> dict:
+def variant(scheme: str, operator: str | None) -> str:
+    return scheme if operator is None else f"{scheme}+{operator}"
+
+
+def run(scheme: str, res: int, operator: str | None = None, threads: int = 0) -> dict:
     from lesph.cases import poiseuille
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
     case = {"H_dx": res}
-    params = resolve({"case": "poiseuille", "scheme": scheme, "poiseuille": case})
+    raw = {"case": "poiseuille", "scheme": scheme, "poiseuille": case,
+           "numerics": {"threads": threads}}
+    if operator is not None:
+        raw[scheme] = {"viscous_operator": operator} | (
+            {"eddy_operator": operator} if scheme in ("ql_delta_les", "delta_les") else {})
+    params = resolve(raw)
+    name = variant(scheme, operator)
     cp = params["poiseuille"]
     T = cp["H"] ** 2 / cp["nu"]
     params["time"]["t_end"] = T_END * T
@@ -55,15 +68,15 @@ def run(scheme: str, res: int) -> dict:
     st = sim.state
     fl = st.kind == 0
     DATA.mkdir(exist_ok=True)
-    np.savetxt(DATA / f"{scheme}_{res}.csv", np.array(rows), delimiter=",",
+    np.savetxt(DATA / f"{name}_{res}.csv", np.array(rows), delimiter=",",
                header="t_over_H2_nu,L_inf_over_U", comments="")
     prof = np.vstack([st.x[1, fl] / cp["H"], st.u[0, fl] / U]).T
-    np.savetxt(DATA / f"profile_{scheme}_{res}.csv", prof[np.argsort(prof[:, 0])],
+    np.savetxt(DATA / f"profile_{name}_{res}.csv", prof[np.argsort(prof[:, 0])],
                delimiter=",", header="y_over_H,u_over_U", comments="", fmt="%.6e")
-    print(f"{scheme:13s} H/dx = {res:3d}: L_inf/U at the end {rows[-1][1]:.3e}, max over t "
+    print(f"{name:20s} H/dx = {res:3d}: L_inf/U at the end {rows[-1][1]:.3e}, max over t "
           f"{max(r[1] for r in rows):.3e}; {sim.step_count} steps, {wall:.0f} s", flush=True)
     with open(DATA / "wall_seconds.csv", "a") as f:
-        f.write(f"{scheme},{res},{sim.step_count},{wall:.1f}\n")
+        f.write(f"{name},{res},{sim.step_count},{wall:.1f}\n")
     return {"rows": rows, "wall": wall}
 
 
@@ -83,7 +96,7 @@ def table() -> None:
              "| scheme | H/dx | L_inf/U at the end | max over t | order (end) | order (max) |",
              "|---|---|---|---|---|---|"]
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
-    for s in SCHEMES:
+    for s in [variant(s, o) for o in (None, "morris") for s in SCHEMES]:
         prev = None
         for r in res_all:
             f = DATA / f"{s}_{r}.csv"
@@ -130,12 +143,15 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scheme", nargs="+", default=list(SCHEMES))
     ap.add_argument("--res", type=int, nargs="+", default=[20, 40, 80])
+    ap.add_argument("--operator", choices=("morris",), default=None,
+                    help="the viscous operator (default: each scheme's own)")
+    ap.add_argument("--threads", type=int, default=0, help="threads (default: all)")
     ap.add_argument("--table", action="store_true")
     a = ap.parse_args()
     if not a.table:
         for s in a.scheme:
             for r in a.res:
-                run(s, r)
+                run(s, r, a.operator, a.threads)
     table()
 
 

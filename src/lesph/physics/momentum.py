@@ -41,6 +41,23 @@ def viscous_acceleration_ij(alpha_ij, pi, rho0, rho_i, K, V_j):
 
 
 @physics
+def viscous_acceleration_morris_ij(alpha_ij, rho0, rho_i, x_ji_dot_gradW, r2, V_j):
+    """(rho0/rho_i) 2 alpha_ij (x_ji . grad_i W_ij / r^2) V_j: Morris viscous term
+    [docs/physics.md §2.7; Morris, Fox & Zhu 1997, J. Comput. Phys. 136, without their
+    eta^2 = 0.01 h^2].
+
+    The coefficient c_ij of u_ji = u_j - u_i in du_i/dt: 2 sum_j u_ji (x_ji . grad_i W_ij) / r^2
+    V_j approximates Laplacian u (the Brookshaw form), alpha_ij as in
+    :func:`viscous_acceleration_ij`.  x_ji . grad_i W_ij / r^2 = -W'/r is finite at r -> 0 for
+    the Wendland kernel, so no eta^2 is needed.  m_i c_ij = 2 rho0 alpha_ij V_i V_j (x . grad W
+    / r^2) is symmetric in (i, j) and u_ji antisymmetric: the pair forces cancel and linear
+    momentum is conserved; they lie along u_ji, not x_ji, so angular momentum is not.  Units:
+    1/s.
+    """
+    return (rho0 / rho_i) * 2.0 * alpha_ij * (x_ji_dot_gradW / r2) * V_j
+
+
+@physics
 def shifting_momentum_ij(rho0, rho_i, du_i_dot_gradW, du_j_dot_gradW, V_j):
     """Coefficients (c_j, c_i) of the pair term of div(u (x) du)   [docs/physics.md §2.1;
     Headway eq. 18]

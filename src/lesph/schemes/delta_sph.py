@@ -102,6 +102,7 @@ class DeltaSPH(Scheme):
         "shifting": Param(bool, False, "move the particles with u + du, du the shifting velocity "
                           "of Headway eqs. 23-24 (the delta-plus-SPH of Sun et al. 2017), with "
                           "the shifting terms of Headway eq. 18  [docs/physics.md §4.1]"),
+        "viscous_operator": rates.operator_param("viscous"),
     }
     TERMS = TERMS
     BUDGET_TERMS = TERMS

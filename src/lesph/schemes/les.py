@@ -31,6 +31,7 @@ from ..physics.turbulence import (sigma_rate_i, smagorinsky_viscosity, strain_ra
                                   vreman_rate_i, wale_rate_i)
 from ..vec import vector_ops
 from .base import Scheme
+from .rates import operator_param
 from .shifting import shifting_velocity
 from .stages import check_stages
 
@@ -127,6 +128,8 @@ LES_PARAMS = {
                        "D_m: smagorinsky (the seed's, D = ||D||), wale, vreman or sigma (the "
                        "last three vanish in pure shear; sigma also in rotation and in any 2D "
                        "flow)  [docs/physics.md §2.6]", choices=SGS_MODELS),
+    "viscous_operator": operator_param("viscous (nu)"),
+    "eddy_operator": operator_param("turbulent (nu^T)"),
     "C_delta": Param(float, 1.5, "C_delta of nu^delta = (C_delta ell)^2 ||D||  [Headway eq. 21]",
                      lo=0.0),
     # 0.5, a 1.5x margin below where RK4 blows up on the decaying-turbulence case (between 0.75

@@ -7,6 +7,7 @@ Headway eq. 18].
                  + sum_j delta_ij psi_ij . grad_i W_ij V_j                          diffusion
     du_i/dt    = - (1/rho_i) sum_j (p_j + p_i) grad_i W_ij V_j                      pressure
                  + (rho0/rho_i) K sum_j alpha_ij pi_ij grad_i W_ij V_j              viscous, turbulent
+                   or (rho0/rho_i) 2 sum_j alpha_ij u_ji (x_ji . grad_i W_ij)/r^2 V_j    (Morris)
                  + (rho0/rho_i) sum_j [u_j (du_j . grad_i W_ij) + u_i (du_i . grad_i W_ij)] V_j
                                                                                     shifting_momentum
                  - (rho0/rho_i) u_i sum_j (du_j - du_i) . grad_i W_ij V_j          divergence_correction
@@ -18,7 +19,10 @@ compile-time options of the same body:
 * ``PSI_CORRECTED``: psi_ij with the renormalised density gradients (eq. 19) or the
   Molteni-Colagrossi psi (delta-LES-SPH of Di Mascio et al. 2017);
 * ``CONSTANT_DELTA``: delta_ij = 2 delta h c0 (delta-SPH) instead of the harmonic mean of
-  nu^delta = (C_delta ell)^2 ||D||.
+  nu^delta = (C_delta ell)^2 ||D||;
+* ``MORRIS_VISC``, ``MORRIS_EDDY``: the viscous (nu) and the turbulent (nu^T) part of alpha_ij
+  act through Morris's operator instead of Monaghan-Gingold's (the schemes'
+  ``viscous_operator`` and ``eddy_operator``, docs/physics.md §2.7).
 
 With the energy budget on, the same loop sums the power of every term on particle i
 (:func:`lesph.physics.energy.term_power_i`): continuity split into its u part and its du part
@@ -29,6 +33,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ..config import Param
 from ..gather import inline, pair_gather
 from ..kernels import x_ji_dot_gradW
 from ..operators import sph_operators
@@ -38,7 +43,8 @@ from ..physics.density_diffusion import (density_diffusion_ij, hydrostatic_densi
 from ..particles import WALL
 from ..physics.energy import term_power_i
 from ..physics.momentum import (pi_ij, pressure_acceleration_ij, shifting_divergence_correction_ij,
-                                shifting_momentum_ij, viscous_acceleration_ij)
+                                shifting_momentum_ij, viscous_acceleration_ij,
+                                viscous_acceleration_morris_ij)
 from ..physics.turbulence import harmonic_mean_ij, smagorinsky_viscosity
 from ..vec import vector_ops
 from .stages import weighted_inputs
@@ -48,6 +54,17 @@ TERMS = ("continuity", "shifting_flux", "diffusion", "pressure", "viscous", "tur
 # budget columns the pass can fill: the terms, then the du part of the continuity term
 # (-rho_i sum_j du_ji . grad_i W_ij V_j), which "continuity" includes in the rates
 BUDGET_COLUMNS = TERMS + ("continuity_shift",)
+# the viscous operators of the delta-SPH family, the seed's first
+OPERATORS = ("monaghan_gingold", "morris")
+
+
+def operator_param(of: str) -> Param:
+    """The scheme parameter that chooses the operator of the ``of`` part of alpha_ij."""
+    return Param(str, OPERATORS[0], f"the operator of the {of} term: monaghan_gingold (the "
+                 "seed's, K = 2(d + 2): Laplacian u + 2 grad div u, conserves angular "
+                 "momentum; 4 % weak on a lattice-aligned shear at h = 2 dx) or morris "
+                 "(Laplacian u, within 0.1 % on the lattice; linear momentum only)  "
+                 "[docs/physics.md §2.7]", choices=OPERATORS)
 
 
 def budget_columns(budget_terms) -> tuple[int, ...]:
@@ -57,7 +74,8 @@ def budget_columns(budget_terms) -> tuple[int, ...]:
 
 @lru_cache(maxsize=None)
 def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=False,
-               columns=(), SELECT=False, HYDROSTATIC=False, WALLS=False, SGS_NU=False):
+               columns=(), SELECT=False, HYDROSTATIC=False, WALLS=False, SGS_NU=False,
+               MORRIS_VISC=False, MORRIS_EDDY=False):
     """The rates body of ``terms`` (a subset of TERMS).  ``columns``: where each of
     BUDGET_COLUMNS goes in the power array pw (budget_columns of the scheme's BUDGET_TERMS).
     SELECT: every term is also multiplied by its run-time weight ``w_<term>`` (1 or 0), so that
@@ -72,6 +90,7 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
     fluid's Shepard mean along a sliding one; docs/physics.md §11.1).  SGS_NU: the turbulent
     term's alpha_ij is the harmonic mean of nu^T_i, nu^T_j (input nu_t, a subgrid model other
     than Smagorinsky's, docs/physics.md §2.6) instead of (C_S ell)^2 times that of ||D||.
+    MORRIS_VISC, MORRIS_EDDY: Morris's operator for the nu, the nu^T part of alpha_ij.
 
     Inputs: geometry, u, rho, p, V, rho0, nu, K, the weights; du (TRANSPORT); gL
     (PSI_CORRECTED); D_norm, C_S, C_delta, ell (LES terms); nu_t (SGS_NU); delta_ij
@@ -81,6 +100,9 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
     (Q_CONT, Q_FLUX, Q_DIFF, Q_PRES, Q_VISC, Q_TURB, Q_SMOM, Q_DIVC, Q_CSHIFT) = (
         columns if BUDGET else (-1,) * len(BUDGET_COLUMNS))
     LES_D = (DIFFUSION and not CONSTANT_DELTA) or TURBULENT     # needs the pair's ||D||
+    # which operators the viscous and turbulent terms need
+    MG = (VISCOUS and not MORRIS_VISC) or (TURBULENT and not MORRIS_EDDY)
+    MORRIS = (VISCOUS and MORRIS_VISC) or (TURBULENT and MORRIS_EDDY)
     v = vector_ops(DIM)
     op = sph_operators(DIM)
     load, store, zero, dot, axpy = v.load, v.store, v.zero, v.dot, v.axpy
@@ -162,14 +184,23 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
             else:
                 nu_t_ij = 0.0
             nu_ij = w_visc * P.nu if VISCOUS else 0.0
-            a_ij = nu_ij + nu_t_ij
-            pi = pi_ij(dot(u_ji, x_ji), r2)
-            cg += viscous_acceleration_ij(a_ij, pi, P.rho0, rho_i, P.K, V_j)
-            # the term is linear in alpha_ij = nu + nu^T_ij: split its power by their shares
-            cv1 = viscous_acceleration_ij(1.0, pi, P.rho0, rho_i, P.K, V_j) * ug
+            # each term is linear in its part of alpha_ij = nu + nu^T_ij: the power of each
+            # part is its share of the power at alpha = 1 of its operator
+            cv1 = cm1 = 0.0
+            if MG:
+                a_ij = (0.0 if MORRIS_VISC else nu_ij) + (0.0 if MORRIS_EDDY else nu_t_ij)
+                pi = pi_ij(dot(u_ji, x_ji), r2)
+                cg += viscous_acceleration_ij(a_ij, pi, P.rho0, rho_i, P.K, V_j)
+                cv1 = viscous_acceleration_ij(1.0, pi, P.rho0, rho_i, P.K, V_j) * ug
+            if MORRIS:
+                a_ij = (nu_ij if MORRIS_VISC else 0.0) + (nu_t_ij if MORRIS_EDDY else 0.0)
+                cm = viscous_acceleration_morris_ij(1.0, P.rho0, rho_i, x_ji_dot_gradW(F, r2),
+                                                    r2, V_j)
+                a = axpy(a_ij * cm, u_ji, a)
+                cm1 = cm * dot(u_i, u_ji)
             if VISCOUS:
-                k_visc += nu_ij * cv1
-            k_turb += nu_t_ij * cv1
+                k_visc += nu_ij * (cm1 if MORRIS_VISC else cv1)
+            k_turb += nu_t_ij * (cm1 if MORRIS_EDDY else cv1)
         a = axpy(cg, gradW, a)
         if SHIFT_MOMENTUM:
             c_j, c_i = shifting_momentum_ij(P.rho0, rho_i, dot(du_i, gradW), dot(du_j, gradW),
@@ -218,7 +249,8 @@ def rates_body(DIM, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA, BUDGET=Fals
 
     opts = (f"terms={tuple(sorted(terms))},transport={TRANSPORT},psi_corrected={PSI_CORRECTED},"
             f"constant_delta={CONSTANT_DELTA},budget={BUDGET},columns={columns},select={SELECT},"
-            f"hydrostatic={HYDROSTATIC},walls={WALLS}" + (",sgs_nu=True" if SGS_NU else ""))
+            f"hydrostatic={HYDROSTATIC},walls={WALLS}" + (",sgs_nu=True" if SGS_NU else "")
+            + (f",morris={MORRIS_VISC},{MORRIS_EDDY}" if MORRIS_VISC or MORRIS_EDDY else ""))
     return pair_gather(v, init, pair, finish, "schemes.rates", f"DIM={DIM},{opts}",
                        coincident=False)
 
@@ -229,7 +261,9 @@ def for_scheme(scheme, terms, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA):
     return rates_body(scheme.dim, compiled, TRANSPORT, PSI_CORRECTED, CONSTANT_DELTA,
                       scheme.budget, budget_columns(scheme.BUDGET_TERMS), select,
                       scheme.setup.walls and not PSI_CORRECTED, scheme.setup.walls,
-                      scheme.params.get("sgs_model", "smagorinsky") != "smagorinsky")
+                      scheme.params.get("sgs_model", "smagorinsky") != "smagorinsky",
+                      scheme.params.get("viscous_operator") == "morris",
+                      scheme.params.get("eddy_operator") == "morris")
 
 
 def rates_inputs(name: str, fields: str, module: str):

@@ -171,6 +171,10 @@ class SPS(Scheme):
         "C_I": Param(float, 0.0066, "isotropic constant C_I  [docs/physics.md §5.1]", lo=0.0),
         "shepard_every": Param(int, 0, "Shepard density filter every N steps (0 = off)  "
                                "[docs/physics.md §5.3]", lo=0),
+        "viscous_operator": Param(str, "lo_shao", "the laminar viscous operator: lo_shao (the "
+                                  "Lo & Shao 2002 term with eta^2 = 0.01 h^2, 1.5 % weak at "
+                                  "h = 2 dx) or morris (the same term with eta = 0)  "
+                                  "[docs/physics.md §5.2, §2.7]", choices=("lo_shao", "morris")),
     }
     TERMS = TERMS
     BUDGET_TERMS = TERMS
@@ -194,8 +198,11 @@ class SPS(Scheme):
     def constants(self):
         s = self.setup
         # Delta = dx/sqrt(2) in 2D, dx/sqrt(3) in 3D (SPHysics, DualSPHysics)
+        # eta = 0 turns the Lo-Shao term into Morris's operator (-W'/r is finite at r -> 0)
+        lo_shao = self.params["viscous_operator"] == "lo_shao"
         return {**super().constants(), "C_s": self.params["C_s"], "C_I": self.params["C_I"],
-                "Delta": s.dx / math.sqrt(s.dim), "eta2": ETA2_OVER_H2 * s.h * s.h}
+                "Delta": s.dx / math.sqrt(s.dim), "eta2": ETA2_OVER_H2 * s.h * s.h if lo_shao
+                else 0.0}
 
     def __init__(self, params, setup, backend, halo=None):
         if setup.walls and params["shepard_every"]:
