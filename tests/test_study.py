@@ -9,7 +9,7 @@ from lesph.cli import main
 from lesph.study import StudyError, points, study
 
 T_END = 0.05
-ARGS = dict(L_dx=[32], Re=[1e4], t_end=T_END, threads=1, times=(T_END,), pressure_time=T_END)
+ARGS = dict(L_dx=[32], Re=[1e4], t_end=T_END, threads=1, times=(T_END,), pressure_times=[T_END])
 
 
 @pytest.fixture(scope="module")
@@ -69,13 +69,16 @@ def test_points_and_presets():
 def test_report_cli(done, tmp_path, capsys):
     out, _ = done
     d = str(out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1")
+    # two pressure times (the start and the end): a figure and a table row each
     rc = main(["report", d, "--out", str(tmp_path), "--times", str(T_END),
-               "--pressure-time", str(T_END)])
+               "--pressure-time", "0", str(T_END)])
     assert rc == 0
     md = (tmp_path / "summary.md").read_text()
     for section in ("## Energy spectra", "## Heat budget", "## Pressure", "## Energy and"):
         assert section in md
-    assert (tmp_path / f"pressure_t{T_END:g}_Ldx32.png").exists()
+    for t in (0, T_END):
+        assert (tmp_path / f"pressure_t{t:g}_Ldx32.png").exists()
+        assert f"| ql_delta_les | 1e+04 | 32 | {t:g} | " in md.split("## Pressure")[1]
     assert main(["report", d, "--out", str(tmp_path), "--figures", "spectra,movie"]) == 2
     assert "unknown figure" in capsys.readouterr().err
     assert main(["report", str(tmp_path), "--out", str(tmp_path)]) == 2
@@ -110,7 +113,7 @@ def test_report_of_a_short_run_defaults_to_its_own_snapshots(done, tmp_path, cap
     out, _ = done
     d = out / "runs" / "ql_delta_les_Re1e+04_Ldx32_seed1"
     run = report.load_run(d)
-    assert report.choose_times([run]) == ([T_END], T_END)
+    assert report.choose_times([run]) == ([T_END], [T_END])
     assert main(["report", str(d), "--out", str(tmp_path / "a")]) == 0
     err = capsys.readouterr().err
     assert "no snapshot" not in err and "warning" not in err.lower()

@@ -133,9 +133,9 @@ def _report_options(p):
     p.add_argument("--times", type=float, nargs="+",
                    help="tU/L of the spectra (default: those of 1 2 3 5 that every run has a "
                    "snapshot at, else up to four of the runs' own snapshot times)")
-    p.add_argument("--pressure-time", type=float,
-                   help="tU/L of the pressure fields (default 3, else the latest snapshot "
-                   "before it)")
+    p.add_argument("--pressure-time", type=float, nargs="+", dest="pressure_times",
+                   metavar="T", help="tU/L of the pressure fields, one figure each (default 3, "
+                   "else the latest snapshot before it)")
     p.add_argument("--reference", nargs="+", default=[], metavar="SERIES_CSV",
                    help="spectral-reference series (validation/spectral/data/*_series.csv)")
 
@@ -418,7 +418,7 @@ def cmd_study(args) -> int:
         return study(args.preset, args.L_dx, out=args.out, seeds=args.seeds,
                      schemes=args.schemes, Re=args.Re, t_end=args.t_end, jobs=args.jobs,
                      threads=args.threads, dry_run=args.dry_run, times=args.times,
-                     pressure_time=args.pressure_time, references=args.reference,
+                     pressure_times=args.pressure_times, references=args.reference,
                      log=lambda m: print(m, file=sys.stderr), command=args.command_line)
     except (StudyError, ReportError, ConfigError, OSError) as e:
         return _fail(str(e))
@@ -430,7 +430,7 @@ def cmd_report(args) -> int:
     figs = tuple(f for f in args.figures.split(",") if f)
     try:
         path = report(args.run_dirs, args.out, figures=figs, times=args.times,
-                      pressure_time=args.pressure_time, references=args.reference,
+                      pressure_times=args.pressure_times, references=args.reference,
                       command=args.command_line, log=_say)
     except (ReportError, ConfigError, OSError) as e:
         return _fail(str(e))

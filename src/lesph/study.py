@@ -179,7 +179,7 @@ def _dry_run(pts, states, root: Path, t_end: float, threads: int, log) -> int:
 
 
 def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_end=5.0,
-          jobs=1, threads=0, dry_run=False, times=None, pressure_time=None,
+          jobs=1, threads=0, dry_run=False, times=None, pressure_times=None,
           references=(), log=print, command="") -> int:
     """Run the matrix, then report.  Returns 0 if every run finished, 1 otherwise."""
     if jobs < 1:
@@ -211,7 +211,7 @@ def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_e
     done = [root / p.name for p, o, _ in results if not o.startswith("failed")]
     if done:
         path = report.report(done, out, figures=PRESETS[preset]["figures"], times=times,
-                             pressure_time=pressure_time, references=references, log=log,
+                             pressure_times=pressure_times, references=references, log=log,
                              tag=f"_{preset}", title=f"lesph study {preset}: "
                              f"{PRESETS[preset]['doc']}", command=command)
         log(f"lesph study: wrote {path}")

@@ -47,12 +47,12 @@ def _has(t: float, ts) -> bool:
     return any(abs(s - t) < 1e-9 * max(1.0, abs(t)) for s in ts)
 
 
-def choose_times(runs, times=None, pressure_time=None, log=None):
-    """The spectra times and the pressure time of a report.  Given ones are kept, and each run
+def choose_times(runs, times=None, pressure_times=None, log=None):
+    """The spectra times and the pressure times of a report.  Given ones are kept, and each run
     that has no snapshot at some of them is named in one line to ``log``; left out (None),
     they are the seed's times (:data:`TIMES`, :data:`PRESSURE_TIME`) that every run has a
     snapshot at, or, for runs that end earlier, up to four of their common snapshot times
-    (the last included) and the latest of them."""
+    (the last included) and the latest of them before PRESSURE_TIME."""
     common = sorted(set.intersection(*[{round(t, 9) for t in r.times() if t > 0}
                                        for r in runs]))
     if times is None:
@@ -60,19 +60,19 @@ def choose_times(runs, times=None, pressure_time=None, log=None):
         if not times and common:
             pick = np.unique(np.linspace(0, len(common) - 1, min(4, len(common))).round())
             times = [common[int(k)] for k in pick]
-    if pressure_time is None:
+    if pressure_times is None:
         below = [t for t in common if t <= PRESSURE_TIME * (1 + 1e-9)]
-        pressure_time = PRESSURE_TIME if _has(PRESSURE_TIME, common) else (
-            below[-1] if below else (common[-1] if common else PRESSURE_TIME))
+        pressure_times = [PRESSURE_TIME if _has(PRESSURE_TIME, common) else (
+            below[-1] if below else (common[-1] if common else PRESSURE_TIME))]
     if log is not None:
         for r in runs:
-            miss = [t for t in (*times, pressure_time) if not _has(t, r.times())]
+            miss = [t for t in (*times, *pressure_times) if not _has(t, r.times())]
             if miss:
                 last = r.series["t"][-1]
                 log(f"lesph: report: {r.dir.name} has no snapshot at t = "
                     f"{', '.join(f'{t:g}' for t in dict.fromkeys(miss))} (it ends at t = "
                     f"{last:g}); its curves and panels there are left out")
-    return list(times), pressure_time
+    return list(times), list(pressure_times)
 
 __all__ = ["FIGURES", "ReportError", "Run", "load_run", "read_reference", "read_series",
            "report", "transition_time"]
@@ -95,20 +95,21 @@ def _budget(runs, out, tag) -> list[str]:
     return tables.budget_table(rows)
 
 
-def _pressure(runs, t, out, tag) -> list[str]:
+def _pressure(runs, ts, out, tag) -> list[str]:
     rows = []
-    for L_dx in sorted({r.L_dx for r in runs}):
-        fields = {}                 # in the report order of sorted_runs
-        for r in sorted_runs(runs):
-            if r.L_dx == L_dx:
-                pf = metrics.pressure_fluctuation(r, t)
-                share = metrics.pressure_noise(pf, L_dx) if pf is not None else np.nan
-                fields[(r.scheme, r.Re)] = (pf, share)
-        figures.pressure_figure(L_dx, fields, t, out, tag)
-        for (s, Re), (pf, share) in fields.items():
-            if pf is not None:
-                rows.append((s, Re, L_dx, float(np.nanstd(pf)), share))
-    return tables.pressure_table(rows, t)
+    for t in ts:
+        for L_dx in sorted({r.L_dx for r in runs}):
+            fields = {}                 # in the report order of sorted_runs
+            for r in sorted_runs(runs):
+                if r.L_dx == L_dx:
+                    pf = metrics.pressure_fluctuation(r, t)
+                    share = metrics.pressure_noise(pf, L_dx) if pf is not None else np.nan
+                    fields[(r.scheme, r.Re)] = (pf, share)
+            figures.pressure_figure(L_dx, fields, t, out, tag)
+            for (s, Re), (pf, share) in fields.items():
+                if pf is not None:
+                    rows.append((s, Re, L_dx, t, float(np.nanstd(pf)), share))
+    return tables.pressure_table(rows)
 
 
 def _histories(runs, out, tag, refs, times) -> list[str]:
@@ -129,11 +130,11 @@ def _histories(runs, out, tag, refs, times) -> list[str]:
     return tables.histories_table(rows, times)
 
 
-def report(run_dirs, out, figures=FIGURES, times=None, pressure_time=None,
+def report(run_dirs, out, figures=FIGURES, times=None, pressure_times=None,
            references=(), tag="", title="Decaying-turbulence report", command="",
            log=None) -> Path:
     """Write the figures and ``summary<tag>.md`` for the runs in ``run_dirs`` into ``out``;
-    ``times`` and ``pressure_time`` as :func:`choose_times` settles them, ``log`` gets one line
+    ``times`` and ``pressure_times`` as :func:`choose_times` settles them, ``log`` gets one line
     per run that misses some of them."""
     unknown = set(figures) - set(FIGURES)
     if unknown:
@@ -141,16 +142,17 @@ def report(run_dirs, out, figures=FIGURES, times=None, pressure_time=None,
     runs = [load_run(d) for d in run_dirs]
     if not runs:
         raise ReportError("no run directories given")
-    times, pressure_time = choose_times(runs, times, pressure_time, log)
+    times, pressure_times = choose_times(runs, times, pressure_times, log)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     # matplotlib's own warnings (a font, an empty legend) are not the user's business
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", module="matplotlib")
-        return _write(runs, out, figures, times, pressure_time, references, tag, title, command)
+        return _write(runs, out, figures, times, pressure_times, references, tag, title,
+                      command)
 
 
-def _write(runs, out, figures, times, pressure_time, references, tag, title, command) -> Path:
+def _write(runs, out, figures, times, pressure_times, references, tag, title, command) -> Path:
     refs = [read_reference(p) if not isinstance(p, dict) else p for p in references]
     md = [f"# {title}", ""]
     if command:
@@ -162,7 +164,7 @@ def _write(runs, out, figures, times, pressure_time, references, tag, title, com
     if "budget" in figures:
         md += ["## Heat budget", "", *_budget(runs, out, tag), ""]
     if "pressure" in figures:
-        md += ["## Pressure", "", *_pressure(runs, pressure_time, out, tag), ""]
+        md += ["## Pressure", "", *_pressure(runs, pressure_times, out, tag), ""]
     if "histories" in figures:
         md += ["## Energy and enstrophy", "", *_histories(runs, out, tag, refs, times), ""]
     path = out / f"summary{tag}.md"

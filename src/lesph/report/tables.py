@@ -32,11 +32,11 @@ def budget_table(rows) -> list[str]:
     return lines
 
 
-def pressure_table(rows, t: float) -> list[str]:
-    """rows: [(scheme, Re, L/dx, rms, noise share)]."""
+def pressure_table(rows) -> list[str]:
+    """rows: [(scheme, Re, L/dx, tU/L, rms, noise share)]."""
     lines = ["| scheme | Re | L/Δx | tU/L | p' rms/(ρ0U²) | variance share above k_R/2 |",
              "|---|---|---|---|---|---|"]
-    for s, Re, L_dx, rms, share in rows:
+    for s, Re, L_dx, t, rms, share in rows:
         lines.append(f"| {s} | {Re:.0e} | {L_dx} | {t:g} | {rms:.4f} | {share:.4f} |")
     return lines
 
