@@ -122,14 +122,21 @@ def table() -> None:
     a2.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(HERE / "poiseuille.png", dpi=120)
-    lines += ["", "Reading: the error does not fall with H/dx.  On the lattice start the "
-              "Monaghan-Gingold viscous term with h = 2 dx carries 0.959 of the exact shear "
-              "stress of a lattice-aligned shear flow (a direct lattice sum, independent of dx; "
-              "docs/physics.md §11.1), so the flow runs towards a steady state about 4 % fast "
-              "at every resolution; the three delta-SPH-family schemes share that term and show "
+    lines += ["", "Reading: with each scheme's own operator (the first twelve rows) the error does "
+              "not fall with H/dx.  On the lattice start the Monaghan-Gingold viscous term with "
+              "h = 2 dx carries 0.959 of the exact shear stress of a lattice-aligned shear flow "
+              "(a lattice sum, independent of dx: tests/physics/test_viscous_lattice.py, "
+              "docs/physics.md §2.7), so the flow runs towards a steady state about 4 % fast at "
+              "every resolution; the three delta-SPH-family schemes share that term and show "
               "the same numbers (at Re = 0.0125 their LES and shifting terms are negligible).  "
-              "sps has the Lo-Shao laminar term instead (a Laplacian of the Morris form), whose "
-              "lattice error is smaller: 1.7 % to 1.4 %, falling slowly."]
+              "sps has the Lo-Shao laminar term instead (a Morris form with eta^2 = 0.01 h^2), "
+              "whose lattice error is smaller: 1.7 % to 1.4 %, falling slowly.", "",
+              "With Morris's operator (`viscous_operator = \"morris\"`, and `eddy_operator` "
+              "for the LES schemes; sps: its Lo-Shao term with eta = 0; the +morris rows) the "
+              "lattice bias is 0.9992 and the error converges: 1.17 %, 0.40 %, 0.16 % at "
+              "H/dx = 20, 40, 80 (order 1.5, 1.4), the same to three digits for all four "
+              "schemes, and largest at the end of every run (the error grows as the flow "
+              "approaches its steady state)."]
     wall = DATA / "wall_seconds.csv"
     if wall.exists():
         lines += ["", "Wall time (2 cores, shared with other jobs; the first run of a scheme "
