@@ -125,3 +125,37 @@ def test_report_of_a_short_run_defaults_to_its_own_snapshots(done, tmp_path, cap
                  "--pressure-time", str(T_END)]) == 0
     lines = [ln for ln in capsys.readouterr().err.splitlines() if "no snapshot" in ln]
     assert len(lines) == 1 and d.name in lines[0] and "t = 1, 2 " in lines[0]
+
+
+def test_vary_names_the_runs_off_the_defaults_and_refuses_bad_keys():
+    pts = points("headway-fig3", [150], [1], Re=[1e4],
+                 vary=["ql_delta_les.sgs_model=smagorinsky,wale",
+                       "ql_delta_les.eddy_operator=monaghan_gingold,morris"])
+    assert [p.name for p in pts] == [
+        "ql_delta_les_Re1e+04_Ldx150_seed1",
+        "ql_delta_les+eddy_operator-morris_Re1e+04_Ldx150_seed1",
+        "ql_delta_les+sgs_model-wale_Re1e+04_Ldx150_seed1",
+        "ql_delta_les+sgs_model-wale+eddy_operator-morris_Re1e+04_Ldx150_seed1"]
+    assert pts[3].raw(5.0, 1)["ql_delta_les"] == {"sgs_model": "wale", "eddy_operator": "morris"}
+    # a scheme the study does not run, a key it lacks, a value its key refuses
+    for bad, match in (("sps.C_s=0.1", "not a scheme of this study"),
+                       ("ql_delta_les.nope=1", "has no key 'nope'"),
+                       ("ql_delta_les.sgs_model=dynamic", "sgs_model"),
+                       ("ql_delta_les.C_S", "expected")):
+        with pytest.raises(StudyError, match=match):
+            points("headway-fig3", [150], [1], vary=[bad])
+
+
+def test_a_varied_study_reuses_the_default_run_and_labels_the_variant(done, capsys):
+    """--vary over sgs_model: the smagorinsky point is the study's existing run (reused), the
+    wale point runs, and the report names it by its key (tables and figure labels)."""
+    out, _ = done
+    msgs = []
+    assert study("headway-fig3", out=out, log=msgs.append,
+                 vary=["ql_delta_les.sgs_model=smagorinsky,wale"], **ARGS) == 0
+    assert sum("reused" in m and "ql_delta_les_Re1e+04_Ldx32_seed1" in m for m in msgs) == 1
+    assert any("ql_delta_les+sgs_model-wale_Re1e+04_Ldx32_seed1: ran" in m for m in msgs)
+    md = (out / "summary_headway-fig3.md").read_text()
+    assert "| ql_delta_les (sgs_model=wale) | 1e+04 | 32 |" in md
+    assert "QL-δ-LES-SPH (sgs_model=wale), Re 1e+04, L/Δx 32" in md
+    assert "| ql_delta_les | 1e+04 | 32 |" in md

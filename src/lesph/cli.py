@@ -2,7 +2,7 @@
 
     lesph run [CASE] [--set key=value ...] [--out DIR] [--init-from RUN_DIR]
     lesph run --restart RUN_DIR [--set time.t_end=...]
-    lesph study PRESET --L-dx 150 300 [--out DIR] [--jobs N] [--threads T]
+    lesph study PRESET --L-dx 150 300 [--out DIR] [--jobs N] [--threads T] [--vary S.KEY=V1,V2]
     lesph report RUN_DIR ... [--out DIR] [--figures spectra,budget,pressure,histories]
     lesph bench [--sizes 150,300,600] [--json FILE]
 
@@ -108,6 +108,9 @@ def _parser() -> argparse.ArgumentParser:
     st.add_argument("--seeds", type=int, nargs="+", default=[1], help="packing seeds (default 1)")
     st.add_argument("--schemes", nargs="+", help="override the preset's schemes")
     st.add_argument("--Re", type=float, nargs="+", help="override the preset's Reynolds numbers")
+    st.add_argument("--vary", action="append", default=[], metavar="SCHEME.KEY=V1,V2",
+                    help="run that scheme once per value of one of its keys, e.g. --vary "
+                    "ql_delta_les.sgs_model=smagorinsky,wale (repeatable: every combination)")
     st.add_argument("--t-end", type=float, default=5.0, help="tU/L to run to (default 5)")
     st.add_argument("--out", default="study", help="study directory (default ./study)")
     st.add_argument("--jobs", type=int, default=1, help="runs at a time (default 1)")
@@ -419,7 +422,8 @@ def cmd_study(args) -> int:
                      schemes=args.schemes, Re=args.Re, t_end=args.t_end, jobs=args.jobs,
                      threads=args.threads, dry_run=args.dry_run, times=args.times,
                      pressure_times=args.pressure_times, references=args.reference,
-                     log=lambda m: print(m, file=sys.stderr), command=args.command_line)
+                     log=lambda m: print(m, file=sys.stderr), command=args.command_line,
+                     vary=args.vary)
     except (StudyError, ReportError, ConfigError, OSError) as e:
         return _fail(str(e))
 

@@ -2,9 +2,12 @@
 
     lesph study headway-fig1 --L-dx 150 300          # Re = 1e4 spectra, three schemes
     lesph study headway-fig3 --L-dx 300 --jobs 2     # budgets of QL-delta-LES at Re 1e4, 1e6
+    lesph study headway-fig3 --vary ql_delta_les.sgs_model=smagorinsky,wale,vreman
 
-A study is a matrix scheme x Re x L/dx x seed of ``decaying_turbulence`` runs.  Each run lives
-in ``OUT/runs/<scheme>_Re<Re>_Ldx<L/dx>_seed<seed>`` (its own params.toml, time series,
+A study is a matrix scheme x Re x L/dx x seed of ``decaying_turbulence`` runs, and x the values
+of each ``--vary SCHEME.KEY=V1,V2,...`` for that scheme's runs.  Each run lives in
+``OUT/runs/<scheme>_Re<Re>_Ldx<L/dx>_seed<seed>`` (``<scheme>+<key>-<value>`` where a varied key
+is not at its default, so the default's run is the plain one) (its own params.toml, time series,
 snapshots, checkpoints, and ``run.log``), so a study is resumed by running the same command
 again: finished runs are reused, interrupted ones continue from their checkpoint, and a run
 directory whose physics differs from what is asked is an error (never overwritten).  Each run is
@@ -60,19 +63,51 @@ class Point:
     Re: float
     L_dx: int
     seed: int
+    # (key, value) of the scheme's section that differ from its defaults (--vary)
+    over: tuple = ()
 
     @property
     def name(self) -> str:
-        return f"{self.scheme}_Re{self.Re:.0e}_Ldx{self.L_dx}_seed{self.seed}"
+        tag = "".join(f"+{k}-{v}" for k, v in self.over)
+        return f"{self.scheme}{tag}_Re{self.Re:.0e}_Ldx{self.L_dx}_seed{self.seed}"
 
     def raw(self, t_end: float, threads: int) -> dict:
-        return {"case": "decaying_turbulence", "scheme": self.scheme,
-                "decaying_turbulence": {"Re": self.Re, "L_dx": self.L_dx, "seed": self.seed},
-                "time": {"t_end": t_end}, "numerics": {"threads": threads},
-                "output": {"checkpoint_every_wall": CHECKPOINT_WALL}}
+        raw = {"case": "decaying_turbulence", "scheme": self.scheme,
+               "decaying_turbulence": {"Re": self.Re, "L_dx": self.L_dx, "seed": self.seed},
+               "time": {"t_end": t_end}, "numerics": {"threads": threads},
+               "output": {"checkpoint_every_wall": CHECKPOINT_WALL}}
+        if self.over:
+            raw[self.scheme] = dict(self.over)
+        return raw
 
 
-def points(preset: str, L_dx, seeds, schemes=None, Re=None) -> list[Point]:
+def parse_vary(items, schemes) -> dict[str, list[tuple[str, list]]]:
+    """``--vary SCHEME.KEY=V1,V2,...`` items -> {scheme: [(key, [checked values])]}; a key of a
+    scheme the study does not run, an unknown key or a bad value is a StudyError."""
+    from .config import parse_override
+    from .schemes import SCHEMES
+    out: dict[str, list] = {}
+    for item in items:
+        key, text = item.split("=", 1) if "=" in item else (item, "")
+        scheme, _, name = key.partition(".")
+        if scheme not in schemes:
+            raise StudyError(f"--vary {item}: {scheme!r} is not a scheme of this study "
+                             f"({', '.join(schemes)})")
+        spec = SCHEMES[scheme].PARAMS.get(name)
+        if spec is None:
+            raise StudyError(f"--vary {item}: {scheme} has no key {name!r}; its keys: "
+                             f"{', '.join(SCHEMES[scheme].PARAMS)}")
+        if not text:
+            raise StudyError(f"--vary {item}: expected {key}=V1,V2,...")
+        try:
+            values = [spec.check(key, parse_override(f"{key}={v}")[1]) for v in text.split(",")]
+        except ConfigError as e:
+            raise StudyError(f"--vary {item}: {e}") from None
+        out.setdefault(scheme, []).append((name, list(dict.fromkeys(values))))
+    return out
+
+
+def points(preset: str, L_dx, seeds, schemes=None, Re=None, vary=()) -> list[Point]:
     if preset not in PRESETS:
         raise StudyError(f"unknown preset {preset!r}; presets: {', '.join(PRESETS)}")
     pr = PRESETS[preset]
@@ -80,9 +115,19 @@ def points(preset: str, L_dx, seeds, schemes=None, Re=None) -> list[Point]:
     Re = tuple(Re or pr["Re"])
     if not L_dx:
         raise StudyError("give at least one resolution with --L-dx")
+    varied = parse_vary(vary, schemes)
+    from itertools import product
+
+    from .schemes import SCHEMES
+
+    def variants(s):
+        keys = varied.get(s, [])
+        for combo in product(*[v for _, v in keys]):
+            yield tuple((k, v) for (k, _), v in zip(keys, combo)
+                        if v != SCHEMES[s].PARAMS[k].default)
     # cheapest first, so that results arrive early
-    return [Point(s, float(r), int(n), int(k)) for n in sorted(L_dx) for k in seeds
-            for r in Re for s in schemes]
+    return [Point(s, float(r), int(n), int(k), o) for n in sorted(L_dx) for k in seeds
+            for r in Re for s in schemes for o in variants(s)]
 
 
 def status(d: Path, params: dict) -> str:
@@ -132,7 +177,8 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
         for k, v in (("scheme", p.scheme), ("decaying_turbulence.Re", repr(p.Re)),
                      ("decaying_turbulence.L_dx", p.L_dx), ("decaying_turbulence.seed", p.seed),
                      ("time.t_end", repr(t_end)), ("numerics.threads", threads),
-                     ("output.checkpoint_every_wall", repr(CHECKPOINT_WALL))):
+                     ("output.checkpoint_every_wall", repr(CHECKPOINT_WALL)),
+                     *((f"{p.scheme}.{k}", _toml_value(v)) for k, v in p.over)):
             cmd += ["--set", f"{k}={v}"]
     log(f"lesph study: {'continuing' if st == 'partial' else 'starting'} {p.name}")
     t0 = time.time()
@@ -147,6 +193,13 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
     outcome = "ran" if rc == 0 else f"failed (exit {rc}, see {root / (p.name + '.log')})"
     log(f"lesph study: {p.name}: {outcome} in {wall:.0f} s")
     return outcome, wall
+
+
+def _toml_value(v) -> str:
+    """A parameter value as --set parses it back (a TOML value)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    return f'"{v}"' if isinstance(v, str) else repr(v)
 
 
 def _dry_run(pts, states, root: Path, t_end: float, threads: int, log) -> int:
@@ -180,11 +233,11 @@ def _dry_run(pts, states, root: Path, t_end: float, threads: int, log) -> int:
 
 def study(preset: str, L_dx, out="study", seeds=(1,), schemes=None, Re=None, t_end=5.0,
           jobs=1, threads=0, dry_run=False, times=None, pressure_times=None,
-          references=(), log=print, command="") -> int:
+          references=(), log=print, command="", vary=()) -> int:
     """Run the matrix, then report.  Returns 0 if every run finished, 1 otherwise."""
     if jobs < 1:
         raise StudyError(f"--jobs {jobs}: at least 1")
-    pts = points(preset, L_dx, seeds, schemes, Re)
+    pts = points(preset, L_dx, seeds, schemes, Re, vary)
     root = Path(out) / "runs"
     states = {}
     for p in pts:                         # check every point before starting any run

@@ -104,7 +104,7 @@ def _pressure(runs, ts, out, tag) -> list[str]:
                 if r.L_dx == L_dx:
                     pf = metrics.pressure_fluctuation(r, t)
                     share = metrics.pressure_noise(pf, L_dx) if pf is not None else np.nan
-                    fields[(r.scheme, r.Re)] = (pf, share)
+                    fields[(r.name, r.Re)] = (pf, share)
             figures.pressure_figure(L_dx, fields, t, out, tag)
             for (s, Re), (pf, share) in fields.items():
                 if pf is not None:

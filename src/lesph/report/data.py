@@ -21,9 +21,20 @@ class ReportError(RuntimeError):
     """A run directory cannot be reported on (missing files, wrong case)."""
 
 
-def label(scheme: str) -> str:
-    """The scheme's name in figures."""
-    return SCHEMES[scheme].label if scheme in SCHEMES else scheme
+def label(name: str) -> str:
+    """The name in figures of a scheme, or of a run's :attr:`Run.name` (the scheme's label,
+    then its keys off their defaults)."""
+    scheme, sep, rest = name.partition(" (")
+    return (SCHEMES[scheme].label if scheme in SCHEMES else scheme) + sep + rest
+
+
+def variant(params: dict) -> str:
+    """The run's scheme keys that differ from the scheme's defaults, 'key=value, ...' (''
+    for none): what tells apart the runs of a study's --vary."""
+    scheme = params["scheme"]
+    spec = SCHEMES[scheme].PARAMS if scheme in SCHEMES else {}
+    own = params.get(scheme, {})
+    return ", ".join(f"{k}={own[k]}" for k in spec if k in own and own[k] != spec[k].default)
 
 
 @dataclass(eq=False)
@@ -39,10 +50,13 @@ class Run:
     def __post_init__(self):
         case = self.params[self.params["case"]]
         self.scheme = self.params["scheme"]
+        # the scheme, with its keys off their defaults: a run's name in tables and figures
+        self.variant = variant(self.params)
+        self.name = self.scheme + (f" ({self.variant})" if self.variant else "")
         self.Re, self.L_dx, self.seed = float(case["Re"]), int(case["L_dx"]), int(case["seed"])
         self.L, self.U, self.rho0 = float(case["L"]), float(case["U"]), float(case["rho0"])
         self.R = kernel_radius(smoothing_length(self.L / self.L_dx))
-        self.label = f"{label(self.scheme)}, Re {self.Re:.0e}, L/Δx {self.L_dx}"
+        self.label = f"{label(self.name)}, Re {self.Re:.0e}, L/Δx {self.L_dx}"
         self._grid_cache = {}
 
     def velocity_grid(self, t: float):
@@ -113,9 +127,9 @@ def load_run(d) -> Run:
 
 
 def sorted_runs(runs):
-    """By Re, resolution, scheme (in the schemes' report order), seed."""
+    """By Re, resolution, scheme (in the schemes' report order), variant, seed."""
     return sorted(runs, key=lambda r: (r.Re, r.L_dx, REPORT_ORDER.index(r.scheme)
-                                       if r.scheme in REPORT_ORDER else 9, r.seed))
+                                       if r.scheme in REPORT_ORDER else 9, r.variant, r.seed))
 
 
 def read_reference(path) -> dict:

@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..schemes import REPORT_ORDER
 from .data import label, sorted_runs
 from .metrics import N0, n_R
 
@@ -40,7 +39,7 @@ def spectra_figures(runs, times, spec: dict, out: Path, tag: str, reference=None
                         if (r, t) in spec:
                             y = spec[(r, t)][q]
                             n = np.arange(y.size)
-                            a.loglog(n[1:], y[1:] / (2 * np.pi), lw=1.1, label=label(r.scheme))
+                            a.loglog(n[1:], y[1:] / (2 * np.pi), lw=1.1, label=label(r.name))
                     key = f"{'EZ'[q]}_t{t:g}"
                     if reference is not None and abs(reference.get("Re", Re) - Re) <= 1e-9 * Re \
                             and key in reference.get("spectra", {}):
@@ -107,9 +106,9 @@ def budget_figure(rows, out: Path, tag: str) -> None:
 
 def pressure_figure(L_dx, fields: dict, t: float, out: Path, tag: str) -> None:
     """Schemes by row, Re by column, one colour scale per column.
-    fields: {(scheme, Re): (p fluctuation grid or None, noise share)}."""
+    fields: {(run name, Re): (p fluctuation grid or None, noise share)}, in report order."""
     plt = _plt()
-    schemes = [s for s in REPORT_ORDER if any(k[0] == s for k in fields)]
+    schemes = list(dict.fromkeys(k[0] for k in fields))     # run names, in report order
     Res = sorted({k[1] for k in fields})
     fig, ax = plt.subplots(len(schemes), len(Res), figsize=(4.6 * len(Res),
                            4.0 * len(schemes)), squeeze=False)
@@ -148,7 +147,7 @@ def histories_figure(runs, hist: dict, out: Path, tag: str, references=()) -> No
     for c, Re in enumerate(Res):
         for r in sorted_runs([r for r in runs if r.Re == Re]):
             h = hist[r]
-            lab = f"{label(r.scheme)} {r.L_dx}"
+            lab = f"{label(r.name)} {r.L_dx}"
             for k, key in enumerate(("E_K", "enstrophy")):
                 ax[k, 2 * c].plot(h["t"], h[key], lw=1, label=lab)
                 if np.isfinite(h["t_tr"]):

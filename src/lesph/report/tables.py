@@ -13,7 +13,7 @@ def spectra_table(spec: dict) -> list[str]:
     for (r, t), (E, Z, holes, pars) in spec.items():
         num = spectrum_numbers(E, Z, r.L_dx)
         lines.append(
-            f"| {r.scheme} | {r.Re:.0e} | {r.L_dx} | {t:g} | {num['slope_inverse']:.2f} "
+            f"| {r.name} | {r.Re:.0e} | {r.L_dx} | {t:g} | {num['slope_inverse']:.2f} "
             f"| {num['slope_direct']:.2f} | {num['slope_Z_direct']:.2f} | "
             f"{num['band_share']:.2e} | {pars:.1e} | {holes} |")
     return lines
@@ -25,7 +25,7 @@ def budget_table(rows) -> list[str]:
              "Q_ν/(Q_T+Q_δ) | E_K/E_K(0) | closure residual / dissipated |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r, b in rows:
-        lines.append(f"| {r.scheme} | {r.Re:.0e} | {r.L_dx} | {b['t']:.3g} | "
+        lines.append(f"| {r.name} | {r.Re:.0e} | {r.L_dx} | {b['t']:.3g} | "
                      f"{b['Q_nu']:.4f} | {b['Q_T']:.4f} | {b['Q_delta']:.4f} | "
                      f"{b['Q_PST']:.2e} | {b['ratio']:.3g} | {b['E_K']:.4f} | "
                      f"{b['residual']:.2e} (max {b['residual_max']:.2e}) |")
