@@ -5,6 +5,7 @@ Usage (from the repository root, after `pip install -e .`):
     python validation/taylor_green/run_tg.py                 # L/dx = 100 and 200, to tU/L = 2
     python validation/taylor_green/run_tg.py --res 50 100    # other resolutions
     python validation/taylor_green/run_tg.py --scheme sps    # any scheme
+    python validation/taylor_green/run_tg.py --operator morris  # Morris's viscous operator
     python validation/taylor_green/run_tg.py --table         # results_all.md from data/
 
 Writes, next to this script: data/tg_<scheme>_<res>.csv (the run's time series),
@@ -27,16 +28,24 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 
 
+def variant(scheme: str, operator: str | None) -> str:
+    """The name of a run's files: the scheme, with +morris for Morris's viscous operator."""
+    return scheme if operator is None else f"{scheme}+{operator}"
+
+
 def run(scheme: str, res: int, t_end: float, Re: float, work: Path,
-        threads: int = 0) -> tuple[dict, float]:
+        threads: int = 0, operator: str | None = None) -> tuple[dict, float]:
     from lesph.runconfig import resolve
     from lesph.rundir import start
-    params = resolve({"case": "taylor_green", "scheme": scheme,
+    ops = {} if operator is None else {"viscous_operator": operator} | (
+        {"eddy_operator": operator} if scheme in ("ql_delta_les", "delta_les") else {})
+    params = resolve({"case": "taylor_green", "scheme": scheme, scheme: ops,
                       "taylor_green": {"cells": 2, "Re": Re, "L_dx": res, "start": "lattice"},
                       "time": {"t_end": t_end},
                       "output": {"snapshot_every": 0.5, "checkpoint_every": 0.0},
                       "numerics": {"threads": threads}})
-    d = work / f"tg_{scheme}_{res}"
+    name = variant(scheme, operator)
+    d = work / f"tg_{name}_{res}"
     shutil.rmtree(d, ignore_errors=True)
     t0 = time.perf_counter()
     sim = start(params, d, progress=True)
@@ -45,7 +54,7 @@ def run(scheme: str, res: int, t_end: float, Re: float, work: Path,
     data = {c: np.array([float(r[k]) if c != "dt_limit" else 0.0 for r in sim.series])
             for k, c in enumerate(cols)}
     (HERE / "data").mkdir(exist_ok=True)
-    shutil.copy(d / "timeseries.csv", HERE / "data" / f"tg_{scheme}_{res}.csv")
+    shutil.copy(d / "timeseries.csv", HERE / "data" / f"tg_{name}_{res}.csv")
     return data, wall
 
 
@@ -57,6 +66,8 @@ def main():
     ap.add_argument("--Re", type=float, default=100.0)
     ap.add_argument("--work", default="runs/validation")
     ap.add_argument("--threads", type=int, default=0, help="0 = all cores")
+    ap.add_argument("--operator", choices=("morris",), default=None,
+                    help="the viscous operator (default: the scheme's own)")
     ap.add_argument("--table", action="store_true",
                     help="only write results_all.md from the data/ of earlier runs")
     a = ap.parse_args()
@@ -72,7 +83,7 @@ def main():
     ax[0].plot(tt, np.exp(b * tt), "k-", label="exact")
     ax[1].plot(tt, np.exp(2 * b * tt), "k-", label="exact")
     for res in a.res:
-        d, wall = run(a.scheme, res, a.t_end, a.Re, Path(a.work), a.threads)
+        d, wall = run(a.scheme, res, a.t_end, a.Re, Path(a.work), a.threads, a.operator)
         t = d["t"]
         umax_ex = np.exp(b * t)
         linf = np.abs(d["u_max"] - umax_ex) / umax_ex
@@ -82,16 +93,18 @@ def main():
                      np.abs(ek_err).max(), d["rho_max"][-1] - d["rho_min"][-1], wall))
         ax[0].plot(t, d["u_max"], label=f"L/dx = {res}")
         ax[1].plot(t, d["E_K"] / 0.25, label=f"L/dx = {res}")
-    ax[0].set(xlabel="tU/L", ylabel="max|u| / U", title=f"{a.scheme}, Taylor-Green Re = {a.Re:g}")
+    name = variant(a.scheme, a.operator)
+    ax[0].set(xlabel="tU/L", ylabel="max|u| / U", title=f"{name}, Taylor-Green Re = {a.Re:g}")
     ax[1].set(xlabel="tU/L", ylabel="E_K / E_K(0)")
     for x in ax:
         x.legend()
         x.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(HERE / f"tg_decay_{a.scheme}.png", dpi=120)
-    lines = [f"# Taylor-Green, n = 2 cells, Re = {a.Re:g}, scheme {a.scheme}, to tU/L = {a.t_end:g}",
+    fig.savefig(HERE / f"tg_decay_{name}.png", dpi=120)
+    lines = [f"# Taylor-Green, n = 2 cells, Re = {a.Re:g}, scheme {name}, to tU/L = {a.t_end:g}",
              "", "Command: `python validation/taylor_green/run_tg.py "
-             f"--scheme {a.scheme} --res {' '.join(map(str, a.res))}`", "",
+             f"--scheme {a.scheme} --res {' '.join(map(str, a.res))}"
+             + (f" --operator {a.operator}" if a.operator else "") + "`", "",
              "| L/dx | N | steps | L_inf max|u| at t_end | max over t | E_K error at t_end | "
              "max over t | rho range at t_end | wall (s) |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -99,7 +112,7 @@ def main():
         lines.append(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.2%} | {r[4]:.2%} | {r[5]:+.2%} | "
                      f"{r[6]:.2%} | {r[7]:.4f} | {r[8]:.0f} |")
     text = "\n".join(lines) + "\n"
-    (HERE / f"results_{a.scheme}.md").write_text(text)
+    (HERE / f"results_{name}.md").write_text(text)
     print(text)
 
 
@@ -115,7 +128,7 @@ def summary(Re: float) -> None:
              "table by `run_tg.py --table`.", "",
              "| scheme | L/dx | steps | L_inf max|u| at t_end | max over t | E_K error at t_end | "
              "max over t | rho range at t_end | wall (s) |", "|---|---|---|---|---|---|---|---|---|"]
-    for scheme in SCHEMES:
+    for scheme in SCHEMES + [variant(s, "morris") for s in SCHEMES]:
         for f in sorted((HERE / "data").glob(f"tg_{scheme}_*.csv"),
                         key=lambda p: int(p.stem.rsplit("_", 1)[1])):
             rows = list(csv.DictReader(open(f)))
