@@ -134,7 +134,7 @@ ORDER_STEPS = {"delta_sph+shifting": ((0.25, 0.125, 0.0625), 3.6)}
 
 
 @pytest.mark.parametrize("name,terms", [("delta_les", ("continuity", "pressure"))] +
-                         [(n, None) for n in VARIANTS])
+                         [(n, None) for n in VARIANTS + ["ql_delta_les+both_morris"]])
 def test_budget_closes_at_rk4_order(name, terms):
     """Residual of E_K + E_C + sum Q over dt = C h/(c0+U), C = 1, 1/2, 1/4: falls at least
     as fast as dt^3.8 (RK4; the conservative subset falls as dt^5, the local energy error of
