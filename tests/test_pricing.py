@@ -22,13 +22,17 @@ def test_events_and_snapshot_count():
 @pytest.mark.parametrize("case, extra", [
     ("taylor_green", {"taylor_green": {"L_dx": 40, "start": "lattice"}}),
     ("dam_break", {"dam_break": {"H_dx": 12}, "time": {"t_end": 0.05}}),
+    ("taylor_green", {"taylor_green": {"L_dx": 40, "start": "lattice"}, "precision": "float32"}),
 ])
 def test_the_price_matches_the_run(tmp_path, case, extra):
     """The estimated steps within 5 % of the run's (dt changes a little as the flow decays or
-    accelerates), the snapshot count exactly and their size within 0.5 %, the checkpoint
-    estimate an upper bound within 30 %."""
-    raw = {"case": case, "scheme": "delta_sph", "numerics": {"threads": 1},
-           "output": {"snapshot_every": 0.01, "checkpoint_every": 0.02}, **extra}
+    accelerates), the snapshot count exactly and their size within 0.5 % (float64 and float32
+    snapshots), the checkpoint estimate an upper bound within 30 %."""
+    extra = dict(extra)
+    output = {"snapshot_every": 0.01, "checkpoint_every": 0.02,
+              "snapshot_precision": extra.pop("precision", "float64")}
+    raw = {"case": case, "scheme": "delta_sph", "numerics": {"threads": 1}, "output": output,
+           **extra}
     raw.setdefault("time", {})["t_end"] = raw.get("time", {}).get("t_end", 0.05)
     params = resolve(raw)
     p = pricing.price(params)

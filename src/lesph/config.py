@@ -88,6 +88,9 @@ TIME = {
 OUTPUT = {
     "snapshot_every": Param(float, 0.0, "simulated time between particle snapshots "
                             "(0 = first and last only)", lo=0.0),
+    "snapshot_precision": Param(str, "float64", "precision of the snapshots' positions and "
+                                "float fields: float64, or float32 (about half the bytes; "
+                                "checkpoints stay float64)", choices=("float64", "float32")),
     "checkpoint_every": Param(float, 0.0, "simulated time between HDF5 checkpoints "
                               "(0 = last only)", lo=0.0),
     "checkpoint_every_steps": Param(int, 0, "steps between checkpoints (0 = off)", lo=0),

@@ -89,14 +89,14 @@ def particle_count(sim) -> int:
     return int(sum(sim.comm.allgather(owned))) if sim.decomposed else int(owned)
 
 
-def snapshot_layout(sim) -> dict[str, tuple[int, int]]:
-    """(components, bytes per value) of each field of the run's snapshots: the state's (their
-    arrays) and the scheme's (their declared kinds, float64), without evaluating anything."""
+def snapshot_layout(sim) -> dict[str, tuple[int, str]]:
+    """(components, dtype) of each field of the run's snapshots: the state's (their arrays)
+    and the scheme's (their declared kinds, float64), without evaluating anything."""
     st = sim.state
-    out = {name: (int(np.prod(a.shape[:-1], dtype=np.int64)), a.dtype.itemsize)
+    out = {name: (int(np.prod(a.shape[:-1], dtype=np.int64)), a.dtype.str)
            for name, a in (("velocity", st.u), ("rho", st.rho), ("m", st.m), ("id", st.id),
                            ("kind", st.kind))}
-    return out | {name: (c, 8) for name, c in sim.scheme.snapshot_components().items()}
+    return out | {name: (c, "<f8") for name, c in sim.scheme.snapshot_components().items()}
 
 
 def outputs(sim, steps: int | None = None) -> Outputs:
@@ -104,7 +104,7 @@ def outputs(sim, steps: int | None = None) -> Outputs:
     sizes the time series."""
     op, tp = sim.op, sim.tp
     n = particle_count(sim)
-    snap = vtp_size(n, snapshot_layout(sim), sim.setup.dim)
+    snap = vtp_size(n, snapshot_layout(sim), sim.setup.dim, op["snapshot_precision"])
     t_end = tp["t_end"]
     count = snapshot_count(sim.t, t_end, op["snapshot_every"])
     if tp["max_steps"] > 0:

@@ -176,7 +176,10 @@ class RunDir:
         def write():
             points = every.pop("_points")
             with writing(path):
-                io.write_vtp(path, points, every, time=sim.t)
+                # a blow-up file keeps every digit: it is for finding what went wrong
+                io.write_vtp(path, points, every, time=sim.t,
+                             precision=sim.op["snapshot_precision"] if name is None
+                             else "float64")
             if name is None:
                 with writing(self.pvd.path):
                     self.pvd.add(sim.t, rel)
@@ -202,7 +205,8 @@ class RunDir:
         try:
             with writing(piece):
                 piece.parent.mkdir(parents=True, exist_ok=True)
-                io.write_vtp(piece, sim.backend.to_host(sim.state.x)[:, :n], mine, time=sim.t)
+                io.write_vtp(piece, sim.backend.to_host(sim.state.x)[:, :n], mine, time=sim.t,
+                             precision=sim.op["snapshot_precision"])
         except OutputError as e:
             err = e
         failed = [e for e in c.allgather(err) if e is not None]
@@ -217,7 +221,7 @@ class RunDir:
             with writing(self.path / rel):
                 io.write_pvtp(self.path / rel, [f"snap_{k:05d}/piece_{r:04d}.vtp"
                                                 for r in range(c.size)], mine, sim.setup.dim,
-                              time=sim.t)
+                              time=sim.t, precision=sim.op["snapshot_precision"])
             with writing(self.pvd.path):
                 self.pvd.add(sim.t, rel)
         self.collective(index)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from lesph import io as lio
+from lesph.io.vtk import vtp_size
 from helpers import temp_files
 
 
@@ -60,6 +61,39 @@ def test_vtp_roundtrip_2d(tmp_path):
     assert np.array_equal(rdata["four"], fields["four"])
     assert rdata["one"].shape == (n,)
     assert np.array_equal(rdata["one"], fields["one"][0])
+
+
+def test_vtp_float32_rounds_floats_keeps_integers_and_halves_the_data(tmp_path):
+    """precision="float32": points and float fields written as Float32 (each value the nearest
+    float32), integer fields untouched; the file within 0.5 % of vtp_size's estimate and its
+    float data half that of the float64 file; the .pvtp index declares the same types."""
+    rng = np.random.default_rng(3)
+    n = 2000
+    pts = rng.random((2, n))
+    fields = {"rho": 1 + 1e-3 * rng.random(n), "u": rng.standard_normal((2, n)),
+              "id": np.arange(n, dtype=np.int64)}
+    p32, p64 = tmp_path / "a32.vtp", tmp_path / "a64.vtp"
+    lio.write_vtp(p32, pts, fields, precision="float32")
+    lio.write_vtp(p64, pts, fields)
+    rpts, rdata = lio.read_vtp(p32)
+    assert np.array_equal(rpts[:2], pts.astype(np.float32).astype(np.float64))
+    assert rdata["rho"].dtype == np.float32 and np.array_equal(rdata["rho"],
+                                                             fields["rho"].astype(np.float32))
+    assert np.array_equal(rdata["u"][:2], fields["u"].astype(np.float32))
+    assert rdata["id"].dtype == np.int64 and np.array_equal(rdata["id"], fields["id"])
+    types = {e.get("Name"): e.get("type") for e in ET.parse(p32).iter("DataArray")}
+    assert types["rho"] == types["u"] == types["Points"] == "Float32" and types["id"] == "Int64"
+    layout = {"rho": (1, "<f8"), "u": (2, "<f8"), "id": (1, "<i8")}
+    for path, prec in ((p32, "float32"), (p64, "float64")):
+        assert abs(path.stat().st_size / vtp_size(n, layout, 2, prec) - 1) < 5e-3
+    ints = 4 * 8 * n * 3 / 3            # id, connectivity, offsets: 8 bytes each, base64
+    assert abs((p32.stat().st_size - ints) / (p64.stat().st_size - ints) - 0.5) < 0.01
+    lio.write_pvtp(tmp_path / "i.pvtp", ["a32.vtp"], fields, 2, precision="float32")
+    idx = ET.parse(tmp_path / "i.pvtp").getroot()
+    assert {e.get("Name"): e.get("type") for e in idx.iter("PDataArray")}.get("rho") == "Float32"
+    assert np.array_equal(lio.read_vtp(tmp_path / "i.pvtp")[1]["rho"], rdata["rho"])
+    with pytest.raises(ValueError, match="precision"):
+        lio.write_vtp(tmp_path / "b.vtp", pts, fields, precision="half")
 
 
 def test_vtp_roundtrip_3d_with_nan_and_byteorder(tmp_path):

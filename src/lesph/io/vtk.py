@@ -41,6 +41,16 @@ _VTK_READ_TYPES = {
 _HEADER_FORMATS = {"UInt32": "<I", "UInt64": "<Q"}
 
 
+# snapshot precisions: the dtype of points and float fields, and its VTK type
+FLOAT_TYPES = {"float64": ("<f8", "Float64"), "float32": ("<f4", "Float32")}
+
+
+def _at_precision(value, precision: str):
+    """A float array in the snapshot precision (rounded to nearest); others unchanged."""
+    a = np.asarray(value)
+    return a.astype(np.float32) if precision == "float32" and a.dtype.kind == "f" else a
+
+
 def _vtk_binary(arr: np.ndarray) -> str:
     """Base64 payload for an inline ``format="binary"`` DataArray.
 
@@ -100,7 +110,7 @@ def _field_for_vtk(name: object, value: object, n: int, dim: int) -> tuple[np.nd
 
 
 def write_vtp(path: PathLike, points: np.ndarray, point_data: Mapping[str, np.ndarray],
-              time: float | None = None) -> None:
+              time: float | None = None, precision: str = "float64") -> None:
     """Write particles as a VTK XML PolyData file (``.vtp``) readable by ParaView.
 
     Parameters
@@ -118,6 +128,10 @@ def write_vtp(path: PathLike, points: np.ndarray, point_data: Mapping[str, np.nd
     time:
         Optional simulation time, stored as FieldData ``TimeValue`` (Float64,
         one tuple), which ParaView shows as the dataset's time.
+    precision:
+        ``"float32"`` writes the points and every float field as Float32
+        (rounded to nearest; half the bytes of float64 data); ``"float64"``
+        (default) writes floats as they are.
 
     Each particle is one vertex cell (connectivity ``0..n-1``, offsets
     ``1..n``), so ParaView renders it without a Glyph filter.  Data are inline
@@ -136,11 +150,14 @@ def write_vtp(path: PathLike, points: np.ndarray, point_data: Mapping[str, np.nd
     if pts.dtype.kind not in "fiu":
         raise ValueError(f"points has unsupported dtype {pts.dtype}, expected float64")
     dim, n = pts.shape
-    pts3 = np.zeros((n, 3), dtype="<f8")
+    if precision not in FLOAT_TYPES:
+        raise ValueError(f"precision {precision!r}: expected one of {list(FLOAT_TYPES)}")
+    pts3 = np.zeros((n, 3), dtype=FLOAT_TYPES[precision][0])
     pts3[:, :dim] = pts.T
 
     if not isinstance(point_data, Mapping):
         raise ValueError("point_data must be a mapping name -> array")
+    point_data = {k: _at_precision(v, precision) for k, v in point_data.items()}
     # Validate everything before opening the file so a bad field cannot even
     # leave a temp file behind.
     fields = [(name, *_field_for_vtk(name, value, n, dim)) for name, value in point_data.items()]
@@ -164,37 +181,43 @@ def write_vtp(path: PathLike, points: np.ndarray, point_data: Mapping[str, np.nd
             # base64 copy of the largest field, not of the whole file.
             w(_data_array(tuples, vtk_type, ncomp, name).encode("utf-8"))
         w(b"</PointData>\n<Points>\n")
-        w(_data_array(pts3, "Float64", 3, "Points").encode())
+        w(_data_array(pts3, FLOAT_TYPES[precision][1], 3, "Points").encode())
         w(b"</Points>\n<Verts>\n")
         w(_data_array(np.arange(n, dtype="<i8"), "Int64", 1, "connectivity").encode())
         w(_data_array(np.arange(1, n + 1, dtype="<i8"), "Int64", 1, "offsets").encode())
         w(b"</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n")
 
 
-def vtp_size(n: int, layout: Mapping[str, tuple[int, int]], dim: int) -> int:
+def vtp_size(n: int, layout: Mapping[str, tuple[int, str]], dim: int,
+             precision: str = "float64") -> int:
     """Bytes of the :func:`write_vtp` file of ``n`` particles whose fields have the
-    (components, bytes per value) of ``layout``, up to the XML tags (~100 bytes a field): each
-    array is a UInt64 byte count and its values, base64-encoded (4 characters per 3 bytes); a
-    ``dim``-component vector is written with 3; points are 3 Float64, connectivity and offsets
-    Int64."""
+    (components, dtype) of ``layout``, up to the XML tags (~100 bytes a field): each array is a
+    UInt64 byte count and its values, base64-encoded (4 characters per 3 bytes); a
+    ``dim``-component vector is written with 3; points and float fields in ``precision``;
+    connectivity and offsets Int64."""
     def b64(raw: int) -> int:
         return 4 * (-(-(8 + raw) // 3))
+    fbytes = np.dtype(FLOAT_TYPES[precision][0]).itemsize
     total = 0
-    for ncomp, itemsize in layout.values():
-        total += b64(n * (3 if ncomp == dim else ncomp) * itemsize) + 100
-    return total + b64(24 * n) + 2 * b64(8 * n) + 600
+    for ncomp, dtype in layout.values():
+        dt = np.dtype(dtype)
+        size = fbytes if dt.kind == "f" else dt.itemsize
+        total += b64(n * (3 if ncomp == dim else ncomp) * size) + 100
+    return total + b64(3 * fbytes * n) + 2 * b64(8 * n) + 600
 
 
 def write_pvtp(path: PathLike, pieces: list[str], point_data: Mapping[str, np.ndarray],
-               dim: int, time: float | None = None) -> None:
+               dim: int, time: float | None = None, precision: str = "float64") -> None:
     """Write the ParaView index (``.pvtp``, PPolyData) of a snapshot written as pieces, one
     ``.vtp`` per process (:func:`write_vtp`), listed by path relative to ``path``'s directory.
 
     ``point_data`` is one piece's fields (any piece: they all have the same names, types and
     component counts), from which the index declares them; ``dim`` the dimension of the points.
     ParaView opens the index as one dataset; :func:`read_vtp` reads it back as one.
+    ``precision``: that of the pieces (:func:`write_vtp`).
     """
-    fields = [(name, *_field_for_vtk(name, value, np.shape(value)[-1], dim)[1:])
+    fields = [(name, *_field_for_vtk(name, _at_precision(value, precision),
+                                     np.shape(value)[-1], dim)[1:])
               for name, value in point_data.items()]
     lines = ['<?xml version="1.0"?>',
              '<VTKFile type="PPolyData" version="1.0" byte_order="LittleEndian" '
@@ -206,8 +229,8 @@ def write_pvtp(path: PathLike, pieces: list[str], point_data: Mapping[str, np.nd
     lines.append("<PPointData>")
     lines += [f'<PDataArray type="{vtk_type}" Name={quoteattr(name)} '
               f'NumberOfComponents="{ncomp}"/>' for name, vtk_type, ncomp in fields]
-    lines += ["</PPointData>", '<PPoints><PDataArray type="Float64" NumberOfComponents="3"/>'
-              "</PPoints>"]
+    lines += ["</PPointData>", f'<PPoints><PDataArray type="{FLOAT_TYPES[precision][1]}" '
+              'NumberOfComponents="3"/></PPoints>']
     lines += [f"<Piece Source={quoteattr(p)}/>" for p in pieces]
     lines += ["</PPolyData>", "</VTKFile>", ""]
     atomic.atomic_write_text(path, "\n".join(lines))
