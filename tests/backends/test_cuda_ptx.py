@@ -5,7 +5,7 @@ every kernel of the CUDA backend itself (reductions, cell sort, permutations).
 No GPU is needed: numba-cuda compiles through the NVVM library of the CUDA toolkit wheels
 (``pip install -e '.[test]'`` installs them).  The bodies are collected by running every
 scheme (2D and 3D, energy budget on), simulation steps, the Shepard filter, the packing,
-the MLS gridding, a step of the dam break (walls, gravity, free surface) per scheme, of the
+the MLS gridding, the sigma model with Morris's operators (3D), a step of the dam break (walls, gravity, free surface) per scheme, of the
 3D duct and the settling of a still tank on a CPU backend that records what it launches; the
 test then checks that every body factory lesph made in this process was among them.  Where numba-cuda cannot
 compile (not installed), the test fails and names the reason: docs/usage.md, "PTX check".
@@ -63,6 +63,12 @@ def recorded(monkeypatch_module):
         if dim == 2:        # delta_sph with its shifting: one more kind of body (2D is enough)
             cls = SCHEMES["delta_sph"]
             s = cls(defaults(cls, shifting=True), setup, be)
+            s.budget = True
+            s.rhs(x, u, rho, m, nl)
+        else:               # the sigma model's closures and the Morris operators' rates (3D)
+            cls = SCHEMES["ql_delta_les"]
+            s = cls(defaults(cls, sgs_model="sigma", viscous_operator="morris",
+                             eddy_operator="morris"), setup, be)
             s.budget = True
             s.rhs(x, u, rho, m, nl)
         V = m / rho
