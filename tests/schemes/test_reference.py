@@ -70,15 +70,16 @@ def states(request):
     return request.param, st, dense.Pairs(x, setup.box.length, setup.h)
 
 
-# the Morris variants: both parts of ql_delta_les's (with WALE) and sps's in the default run;
-# the others take the same code paths one at a time (CI time), under -m slow
-SLOW = ("delta_sph+morris", "delta_les+morris", "ql_delta_les+eddy_morris")
+# the Morris variants: both parts of ql_delta_les's (with WALE) in the default run; the others
+# take the same code paths one at a time, and sps's (its Lo-Shao term with eta = 0) is also
+# checked against the dense terms by tests/test_budget.py's powers: under -m slow (CI time)
+SLOW = ("delta_sph+morris", "delta_les+morris", "ql_delta_les+eddy_morris", "sps+morris")
 
 
 @pytest.mark.parametrize("case", ["ql_delta_les", "delta_les", "delta_sph", "delta_sph+shifting",
                                   "sps", "ql_delta_les+wale", "ql_delta_les+vreman",
                                   "ql_delta_les+sigma", "delta_les+wale", "delta_les+vreman",
-                                  "delta_les+sigma", "sps+morris", "ql_delta_les+both_morris"]
+                                  "delta_les+sigma", "ql_delta_les+both_morris"]
                          + [pytest.param(c, marks=pytest.mark.slow) for c in SLOW])
 def test_scheme_equals_dense_reference(case, states):
     dim, (setup, nl, x, u, rho, m), pairs = states
