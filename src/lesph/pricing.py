@@ -13,8 +13,9 @@ would not fit on its disk   [docs/usage.md, "Pricing a run"].
   compiled kernels); the median step time times the number of steps.  Snapshots and
   checkpoints are not in it (a few seconds each at 10^6 particles).
 * **Disk**: the snapshots (:func:`lesph.io.vtk.vtp_size` of the run's own fields, from the
-  state and the scheme's declared outputs, times their number from the schedule), the checkpoints (their arrays; ``output.checkpoint_keep`` of them,
-  and one more while the next is written) and the time series.
+  state and the scheme's declared outputs, in the snapshot precision, times their number from
+  the schedule), the checkpoints (their arrays; ``output.checkpoint_keep`` of them, and one
+  more while the next is written) and the time series.
 """
 
 from __future__ import annotations

@@ -21,12 +21,13 @@ from __future__ import annotations
 import subprocess
 import sys
 import time
+from itertools import product
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 from . import report
-from .config import ConfigError, load_toml
+from .config import ConfigError, format_value, load_toml
 from .runconfig import resolve
 from .rundir import changed_keys
 from .warm import serial_env
@@ -116,8 +117,6 @@ def points(preset: str, L_dx, seeds, schemes=None, Re=None, vary=()) -> list[Poi
     if not L_dx:
         raise StudyError("give at least one resolution with --L-dx")
     varied = parse_vary(vary, schemes)
-    from itertools import product
-
     from .schemes import SCHEMES
 
     def variants(s):
@@ -178,7 +177,7 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
                      ("decaying_turbulence.L_dx", p.L_dx), ("decaying_turbulence.seed", p.seed),
                      ("time.t_end", repr(t_end)), ("numerics.threads", threads),
                      ("output.checkpoint_every_wall", repr(CHECKPOINT_WALL)),
-                     *((f"{p.scheme}.{k}", _toml_value(v)) for k, v in p.over)):
+                     *((f"{p.scheme}.{k}", format_value(v)) for k, v in p.over)):
             cmd += ["--set", f"{k}={v}"]
     log(f"lesph study: {'continuing' if st == 'partial' else 'starting'} {p.name}")
     t0 = time.time()
@@ -193,13 +192,6 @@ def run_point(p: Point, st: str, root: Path, t_end: float, threads: int,
     outcome = "ran" if rc == 0 else f"failed (exit {rc}, see {root / (p.name + '.log')})"
     log(f"lesph study: {p.name}: {outcome} in {wall:.0f} s")
     return outcome, wall
-
-
-def _toml_value(v) -> str:
-    """A parameter value as --set parses it back (a TOML value)."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    return f'"{v}"' if isinstance(v, str) else repr(v)
 
 
 def _dry_run(pts, states, root: Path, t_end: float, threads: int, log) -> int:

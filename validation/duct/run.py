@@ -37,8 +37,8 @@ def run(scheme: str, H_dx: int, operator: str = OPERATORS[0], threads: int = 0) 
     from lesph.cases import duct
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
-    ops = {"viscous_operator": operator} | (
-        {"eddy_operator": operator} if scheme in ("ql_delta_les", "delta_les") else {})
+    from lesph.schemes import operator_settings
+    ops = operator_settings(scheme, operator)
     sim = Simulation(resolve({"case": "duct", "scheme": scheme, "duct": {"H_dx": H_dx},
                               scheme: ops, "numerics": {"threads": threads},
                               "time": {"t_end": TIMES[-1]}, "output": {"snapshot_every": 0.0}}))

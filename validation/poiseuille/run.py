@@ -43,8 +43,8 @@ def run(scheme: str, res: int, operator: str | None = None, threads: int = 0) ->
     raw = {"case": "poiseuille", "scheme": scheme, "poiseuille": case,
            "numerics": {"threads": threads}}
     if operator is not None:
-        raw[scheme] = {"viscous_operator": operator} | (
-            {"eddy_operator": operator} if scheme in ("ql_delta_les", "delta_les") else {})
+        from lesph.schemes import operator_settings
+        raw[scheme] = operator_settings(scheme, operator)
     params = resolve(raw)
     name = variant(scheme, operator)
     cp = params["poiseuille"]

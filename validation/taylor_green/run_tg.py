@@ -37,8 +37,8 @@ def run(scheme: str, res: int, t_end: float, Re: float, work: Path,
         threads: int = 0, operator: str | None = None) -> tuple[dict, float]:
     from lesph.runconfig import resolve
     from lesph.rundir import start
-    ops = {} if operator is None else {"viscous_operator": operator} | (
-        {"eddy_operator": operator} if scheme in ("ql_delta_les", "delta_les") else {})
+    from lesph.schemes import operator_settings
+    ops = {} if operator is None else operator_settings(scheme, operator)
     params = resolve({"case": "taylor_green", "scheme": scheme, scheme: ops,
                       "taylor_green": {"cells": 2, "Re": Re, "L_dx": res, "start": "lattice"},
                       "time": {"t_end": t_end},
