@@ -56,7 +56,11 @@ def brute_power(dudt, drhodt, u, rho, m, p):
 
 # delta_sph+shifting in 2D only: its 3D terms are checked against the dense reference in
 # tests/schemes/test_reference.py, and its powers use the same loop as ql_delta_les's (CI time)
-@pytest.mark.parametrize("name,dim", [(n, d) for n in ALL for d in (2, 3)]
+# 3D: the quasi-Lagrangian scheme in the default run, the others under -m slow (CI time; their
+# 3D rates are checked against the dense references by tests/schemes/test_reference.py)
+@pytest.mark.parametrize("name,dim", [(n, 2) for n in ALL] + [("ql_delta_les", 3)]
+                         + [pytest.param(n, 3, marks=pytest.mark.slow)
+                            for n in ALL if n != "ql_delta_les"]
                          + [(v, 2) for v in ("delta_sph+shifting", "delta_sph+morris",
                                              "sps+morris", "ql_delta_les+both_morris")])
 def test_term_powers_equal_brute_force(name, dim):

@@ -15,7 +15,6 @@ import shutil
 import subprocess
 import sys
 import tomllib
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -208,6 +207,8 @@ BAD_INPUTS = [
     ("set-empty-key", None, ["--set", "=3"], ["empty key"], {}),
     ("outputs-exceed-the-disk", None, ["--set", "output.snapshot_every=1e-12"],
      ["would take about", "snapshots of", "free", "output.snapshot_every"], {}),
+    ("unknown-snapshot-field", None, ["--set", "output.snapshot_fields=velocity,vorticity"],
+     ["output.snapshot_fields", "unknown field 'vorticity'", "velocity, rho"], {}),
     ("threads-above-the-machine", None, ["--set", "numerics.threads=100000"],
      ["numerics.threads = 100000", "this machine runs at most"], {}),
     ("unknown-option", None, ["--bogus"], ["unrecognized arguments", "--bogus"], {}),
@@ -226,10 +227,32 @@ RESTART_ARGS = {
 }
 
 
+# one Python process runs every bad input through lesph's entry point in turn (in its own
+# directory, stdout and stderr captured per call): the imports are paid once, not 50 times
+BAD_INPUT_DRIVER = """
+import contextlib, io, json, os, sys, traceback
+from lesph.cli import main
+out = {}
+for name, d, args in json.loads(sys.stdin.read()):
+    os.chdir(d)
+    o, e = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(o), contextlib.redirect_stderr(e):
+        try:
+            code = main(args)
+        except SystemExit as x:
+            code = x.code if isinstance(x.code, int) else 1
+        except BaseException:
+            traceback.print_exc()
+            code = 1
+    out[name] = (code, o.getvalue(), e.getvalue())
+sys.stdout.write(json.dumps(out))
+"""
+
+
 @pytest.fixture(scope="module")
 def bad_input_runs(tmp_path_factory):
-    """All BAD_INPUTS, each in its own directory, run a few at a time (each is a fresh Python
-    process importing Numba, ~0.5 s): id -> (directory, tree before, completed process)."""
+    """All BAD_INPUTS, each in its own directory, through ``lesph.cli.main`` in one child
+    process: id -> (directory, tree before, completed process)."""
     jobs = {}
     for name, case, bad, _, files in BAD_INPUTS:
         d = tmp_path_factory.mktemp(name)
@@ -242,9 +265,14 @@ def bad_input_runs(tmp_path_factory):
         else:
             args = ["run", *([case] if case else []), *TINY, *bad, "--out", "OUT"]
         jobs[name] = (d, tree(d), args)
-    with ThreadPoolExecutor(max_workers=max(2, min(8, os.cpu_count() or 1))) as pool:
-        futures = {n: pool.submit(run_cli, args, d) for n, (d, _, args) in jobs.items()}
-        return {n: (d, before, futures[n].result()) for n, (d, before, _) in jobs.items()}
+    r = subprocess.run([sys.executable, "-c", BAD_INPUT_DRIVER], capture_output=True, text=True,
+                       timeout=TIMEOUT, input=json.dumps(
+                           [(n, str(d), [str(a) for a in args])
+                            for n, (d, _, args) in jobs.items()]))
+    assert r.returncode == 0, describe(r)
+    done = json.loads(r.stdout)
+    return {n: (d, before, subprocess.CompletedProcess(args, *done[n]))
+            for n, (d, before, args) in jobs.items()}
 
 
 @pytest.mark.parametrize("name, expect", [(c[0], c[3]) for c in BAD_INPUTS],

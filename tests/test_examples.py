@@ -117,3 +117,59 @@ def test_stokes_second_problem_moves_its_wall_and_follows_the_exact_state(tmp_pa
     err = np.abs(u[0, fl] - ex.exact(p, x[1, fl], t)).max()
     assert err < 0.08
 
+
+
+def test_taylor_couette_turns_its_inner_cylinder_and_keeps_the_exact_flow(tmp_path):
+    """examples/taylor_couette.py at gap/dx = 8 to t = 0.5: the inner cylinder's particles have
+    turned by Omega t about the axis (positions to 1e-7 of R1: RK4 of dx/dt = Omega x r) and
+    move with Omega x r (to 1e-7), the outer ring has not moved, the fluid is within 10 % of
+    Omega R1 of the exact Couette flow (validation/taylor_couette converges from 16 on), and
+    the series has the torques and the line probes."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("taylor_couette",
+                                                  EXAMPLES / "taylor_couette.py")
+    ex = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ex)
+    lesph(["run", EXAMPLES / "taylor_couette.py", "--set", "taylor_couette.gap_dx=8", "--set",
+           "numerics.threads=1", "--set", "time.t_end=0.5", "--set", "output.snapshot_every=0",
+           "--quiet", "--out", "c"], tmp_path)
+    p = {k: v.default for k, v in ex.case.PARAMS.items()} | {"gap_dx": 8}
+    s = ex.setup(p)
+    end = lio.read_checkpoint(sorted((tmp_path / "c" / "checkpoints").glob("*.h5"))[-1])[0]
+    start = ex.particles(p, s)
+    order = np.argsort(end["id"])
+    x, u, kind, body = (end[f][..., order] for f in ("x", "u", "kind", "body"))
+    t = 0.5
+    inner, outer = body == 1, (kind == 1) & (body == 0)
+    assert inner.sum() > 0 and outer.sum() > 0
+    c, sn = np.cos(t), np.sin(t)
+    x0 = start.x[:, inner]
+    np.testing.assert_allclose(x[:, inner], np.stack([c * x0[0] - sn * x0[1],
+                                                      sn * x0[0] + c * x0[1]]), atol=1e-7)
+    np.testing.assert_allclose(u[:, inner], np.stack([-x[1, inner], x[0, inner]]), atol=1e-7)
+    assert np.array_equal(x[:, outer], start.x[:, outer])
+    fl = kind == 0
+    assert np.abs(u[:, fl] - ex.exact_velocity(dict(p, nu=s.nu), x[:, fl])).max() < 0.1
+    cols, rows = lio.read_csv(tmp_path / "c" / "timeseries.csv")
+    assert {"inner_Mz", "inner_Mpz", "outer_Mz", "line0_ux", "line8_uy"} <= set(cols)
+    # stopped after 30 steps and restarted: bitwise the run never stopped (the body's angle
+    # comes from the clock, its reference time from the checkpoint)
+    lesph(["run", EXAMPLES / "taylor_couette.py", "--set", "taylor_couette.gap_dx=8", "--set",
+           "numerics.threads=1", "--set", "time.t_end=0.5", "--set", "output.snapshot_every=0",
+           "--set", "time.max_steps=30", "--quiet", "--out", "d"], tmp_path)
+    lesph(["run", "--restart", "d", "--set", "time.max_steps=0", "--quiet"], tmp_path)
+    again = lio.read_checkpoint(sorted((tmp_path / "d" / "checkpoints").glob("*.h5"))[-1])[0]
+    for f in ("x", "u", "rho", "N"):
+        assert np.array_equal(again[f], lio.read_checkpoint(sorted(
+            (tmp_path / "c" / "checkpoints").glob("*.h5"))[-1])[0][f]), f
+    # started from that run's end (t = 0.5): the case's particles show the body at t0 = 0.5,
+    # so by t = 0.75 it has turned by 0.25 from them
+    lesph(["run", EXAMPLES / "taylor_couette.py", "--init-from", "c", "--set",
+           "taylor_couette.gap_dx=8", "--set", "numerics.threads=1", "--set", "time.t_end=0.75",
+           "--set", "output.snapshot_every=0", "--quiet", "--out", "e"], tmp_path)
+    e = lio.read_checkpoint(sorted((tmp_path / "e" / "checkpoints").glob("*.h5"))[-1])[0]
+    o = np.argsort(e["id"])
+    xe = e["x"][:, o][:, inner]
+    c, sn = np.cos(0.25), np.sin(0.25)
+    np.testing.assert_allclose(xe, np.stack([c * x0[0] - sn * x0[1], sn * x0[0] + c * x0[1]]),
+                               atol=1e-7)

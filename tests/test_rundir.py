@@ -102,3 +102,35 @@ def test_time_series_types_survive_restart(tmp_path):
     before = (d / "timeseries.csv").read_text()
     restart(d, {"time.max_steps": 2}, progress=False)      # nothing to do: same file
     assert (d / "timeseries.csv").read_text() == before
+
+
+@pytest.mark.parametrize("chosen, expect", [
+    ("velocity", ["id", "kind", "velocity"]),
+    ("p, delta_u", ["delta_u", "id", "kind", "p"]),
+])
+def test_snapshot_fields_are_the_chosen_ones_and_priced_as_written(tmp_path, chosen, expect):
+    """output.snapshot_fields: every snapshot has the chosen fields with id and kind, the
+    same values as in a run that writes all of them, and lesph's disk estimate (the pricing
+    layout) within 0.5 % of the file (float32)."""
+    from lesph import io
+    from lesph.io.vtk import vtp_size
+    from lesph.pricing import snapshot_layout
+    from lesph.simulation import Simulation
+    over = {"time__max_steps": 2, "output__snapshot_precision": "float32",
+            "delta_sph__shifting": True}
+    runs = {}
+    for name, fields in (("some", chosen), ("all", "all")):
+        start(tg_params(**over, output__snapshot_fields=fields), tmp_path / name,
+              progress=False)
+        snaps = sorted((tmp_path / name / "particles").glob("*.vtp"))
+        runs[name] = [io.read_vtp(f) for f in snaps]
+    for (pts, d), (pts_all, d_all) in zip(runs["some"], runs["all"]):
+        assert sorted(d) == expect
+        assert np.array_equal(pts, pts_all)
+        for k in expect:
+            assert np.array_equal(d[k], d_all[k]), k
+    sim = Simulation(tg_params(**over, output__snapshot_fields=chosen))
+    sim.initialise()
+    size = vtp_size(sim.state.n, snapshot_layout(sim), 2, "float32")
+    last = sorted((tmp_path / "some" / "particles").glob("*.vtp"))[-1]
+    assert abs(last.stat().st_size / size - 1) < 5e-3

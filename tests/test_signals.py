@@ -70,8 +70,12 @@ def uninterrupted(tmp_path_factory):
     return tmp / "full"
 
 
-@pytest.mark.parametrize("ranks", [0, 2])
-@pytest.mark.parametrize("sig, status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+# each signal once in the default run, alone and under MPI; the other pairs under -m slow (CI
+# time)
+@pytest.mark.parametrize("sig, status, ranks", [
+    (signal.SIGTERM, 143, 2), (signal.SIGINT, 130, 0),
+    pytest.param(signal.SIGTERM, 143, 0, marks=pytest.mark.slow),
+    pytest.param(signal.SIGINT, 130, 2, marks=pytest.mark.slow)])
 def test_signal_checkpoints_exits_and_restart_is_bitwise(uninterrupted, tmp_path, sig, status,
                                                          ranks):
     p, run = stopped_run(tmp_path, "cut", sig, tmp_path, ranks)

@@ -45,13 +45,14 @@ from .kernels import kernel_radius, smoothing_length
 from .motion import Motion
 from .particle_file import nearest_distances, read_particles
 from .particles import FLUID, WALL, Particles
+from .probes import points_on_line, velocity_columns
 from .schemes.base import Setup
 
 __all__ = ["Ball", "Block", "Box", "Case", "Circle", "ConfigError", "Cylinder", "FLUID", "Motion",
            "Param",
            "Particles", "Polygon", "Predicate", "Region", "SDF", "Setup", "Sphere", "WALL",
-           "fill", "force_columns", "kernel_radius", "lattice", "lattice_in", "projector",
-           "read_particles", "smoothing_length", "wall_layers"]
+           "fill", "force_columns", "kernel_radius", "lattice", "lattice_in", "points_on_line",
+           "projector", "read_particles", "smoothing_length", "velocity_columns", "wall_layers"]
 
 
 class Case:

@@ -91,6 +91,9 @@ OUTPUT = {
     "snapshot_precision": Param(str, "float64", "precision of the snapshots' positions and "
                                 "float fields: float64, or float32 (about half the bytes; "
                                 "checkpoints stay float64)", choices=("float64", "float32")),
+    "snapshot_fields": Param(str, "all", "the snapshots' fields, comma-separated (e.g. "
+                             "'velocity,p'; 'all': every field; a wrong name lists them); id "
+                             "and kind are always written"),
     "checkpoint_every": Param(float, 0.0, "simulated time between HDF5 checkpoints "
                               "(0 = last only)", lo=0.0),
     "checkpoint_every_steps": Param(int, 0, "steps between checkpoints (0 = off)", lo=0),

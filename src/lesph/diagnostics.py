@@ -34,7 +34,7 @@ PotentialIn = namedtuple("PotentialIn", "x m kind g", module=__name__)
 PotentialOut = namedtuple("PotentialOut", "ep")
 HealthIn = namedtuple("HealthIn", "x u rho rho0 band lo length per", module=__name__)
 HealthOut = namedtuple("HealthOut", "flag dev")
-ProbeIn = namedtuple("ProbeIn", "x rho m kind point rho0 c0 h norm", module=__name__)
+ProbeIn = namedtuple("ProbeIn", "x u rho m kind point axis rho0 c0 h norm", module=__name__)
 ProbeOut = namedtuple("ProbeOut", "num den")
 ExtentIn = namedtuple("ExtentIn", "x kind axis", module=__name__)
 ExtentOut = namedtuple("ExtentOut", "s")
@@ -90,12 +90,13 @@ def potential_body(DIM):
 
 
 @lru_cache(maxsize=None)
-def probe_body(DIM):
+def probe_body(DIM, VELOCITY=False):
     """Per-particle terms of the Shepard interpolation of the pressure at a point g:
     num_i = p_i W(|g - x_i|) V_i and den_i = W(|g - x_i|) V_i of fluid particles, 0 on walls
-    (p_i of the EOS, :func:`pressure_linear_i`; V_i = m_i / rho_i)."""
+    (p_i of the EOS, :func:`pressure_linear_i`; V_i = m_i / rho_i); VELOCITY: of the velocity
+    component u_i[axis] instead of p_i."""
 
-    @body(f"DIM={DIM}", stage="diagnostics.probe")
+    @body(f"DIM={DIM},velocity={VELOCITY}", stage="diagnostics.probe")
     def probe(i, P, O):
         r2 = 0.0
         for a in range(DIM):
@@ -105,7 +106,10 @@ def probe_body(DIM):
         if P.kind[i] == FLUID:
             w = wendland_c2_W(math.sqrt(r2), P.h, P.norm) * particle_volume_i(P.m[i], P.rho[i])
         O.den[i] = w
-        O.num[i] = w * pressure_linear_i(P.rho[i], P.rho0, P.c0)
+        if VELOCITY:
+            O.num[i] = w * P.u[P.axis, i]
+        else:
+            O.num[i] = w * pressure_linear_i(P.rho[i], P.rho0, P.c0)
 
     return probe
 
@@ -282,20 +286,25 @@ class Diagnostics:
                               be.constant(np.array(g, dtype=np.float64))), o)
         return float(halo.sum(o.ep))
 
-    def point_pressure(self, x, rho, m, kind, point, rho0, c0, h, wet=WET_SHEPARD) -> float:
+    def point_value(self, x, rho, m, kind, point, rho0, c0, h, wet=WET_SHEPARD, u=None,
+                       axis=None) -> float:
         """The pressure at ``point`` (a tuple of DIM coordinates, Pa) as the Shepard interpolation
         of the fluid particles' pressure  [docs/physics.md §11.6]::
 
             p(g) = sum_f p_f W(|g - x_f|) V_f / sum_f W(|g - x_f|) V_f,
 
         0 where the point is dry: where sum_f W V_f < ``wet`` (a full support of fluid sums to 1,
-        half a support, a point on a flat wall face, to about 1/2)."""
+        half a support, a point on a flat wall face, to about 1/2).  With ``u`` and ``axis``: the
+        velocity component u[axis] likewise (m/s)."""
         be, halo = self.backend, self.halo
         n = x.shape[1]
         o = self._work("probe", n)
-        be.launch(probe_body(self.dim), halo.owned(n),
-                  ProbeIn(x, rho, m, kind, be.constant(np.array(point, dtype=np.float64)),
-                          rho0, c0, h, kernel_norm(self.dim, h)), o)
+        velocity = axis is not None
+        be.launch(probe_body(self.dim, velocity), halo.owned(n),
+                  ProbeIn(x, u if velocity else x, rho, m, kind,
+                          be.constant(np.array(point, dtype=np.float64)),
+                          int(axis) if velocity else 0, rho0, c0, h,
+                          kernel_norm(self.dim, h)), o)
         den = float(halo.sum(o.den))
         return float(halo.sum(o.num)) / den if den >= wet else 0.0
 

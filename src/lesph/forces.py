@@ -17,6 +17,8 @@ least R = 4 dx apart for F_B to be the fluid's alone.  ``divergence_correction``
 F_B^p, the pressure part, is the same sum over a right-hand side of the pressure term alone;
 F_B - F_B^p is the viscous part (with the eddy viscosity and the shifting terms of the
 δ-LES schemes).  Both come from one extra right-hand side each, at the times of the series.
+The moment about a point c is M_B = sum_{w in B} (x_w - c) x m_w a_w (N m; N m/m in 2D, its
+z component), and its pressure part likewise.
 """
 
 from __future__ import annotations
@@ -28,11 +30,12 @@ from .particles import WALL
 PARTS = ("total", "pressure")
 
 
-def force_columns(name: str, region, dim: int) -> dict:
+def force_columns(name: str, region, dim: int, centre=None) -> dict:
     """Series columns for the force on the wall particles inside ``region`` (a
     :class:`lesph.geometry.Region` that contains the body's wall particles and no other's):
     ``<name>_F<x>`` the total and ``<name>_Fp<x>`` its pressure part, per axis, as
-    ``Case.probes`` returns them."""
+    ``Case.probes`` returns them; with ``centre`` (DIM numbers, m, a point fixed in space) also
+    the moment about it, ``<name>_M<z>`` and ``<name>_Mp<z>`` (z only in 2D)."""
     if not name.isidentifier():
         raise ValueError(f"force probe name {name!r} must be an identifier")
     if region.dim != dim:
@@ -41,12 +44,28 @@ def force_columns(name: str, region, dim: int) -> dict:
     for part, tag in (("total", "F"), ("pressure", "Fp")):
         for a in range(dim):
             cols[f"{name}_{tag}{'xyz'[a]}"] = ("force", region, a, part)
+    if centre is not None:
+        c = np.asarray(centre, dtype=np.float64).reshape(-1)
+        if c.shape != (dim,) or not np.isfinite(c).all():
+            raise ValueError(f"force probe {name!r}: centre must be {dim} finite numbers, got "
+                             f"{centre!r}")
+        for part, tag in (("total", "M"), ("pressure", "Mp")):
+            for a in ((2,) if dim == 2 else range(3)):
+                cols[f"{name}_{tag}{'xyz'[a]}"] = ("moment", region, a, part, tuple(c))
     return cols
 
 
+def moment(r: np.ndarray, F: np.ndarray, axis: int) -> np.ndarray:
+    """Component ``axis`` of r x F per particle, r and F (DIM, n); in 2D the z component
+    r_x F_y - r_y F_x (axis 2)."""
+    a, b = (axis + 1) % 3, (axis + 2) % 3
+    return r[a] * F[b] - r[b] * F[a]
+
+
 def wall_forces(sim, specs) -> list[float]:
-    """The value of each ("force", region, axis, part) spec in the current state of ``sim``
-    (its neighbour table valid), from at most two right-hand sides."""
+    """The value of each ("force", region, axis, part) or ("moment", region, axis, part,
+    centre) spec in the current state of ``sim`` (its neighbour table valid), from at most two
+    right-hand sides."""
     scheme, st, be = sim.scheme, sim.state, sim.backend
     parts = sorted({s[3] for s in specs}, key=PARTS.index)
     x = be.to_host(st.x)
@@ -64,7 +83,15 @@ def wall_forces(sim, specs) -> list[float]:
         scheme.rhs(st.x, st.u, st.rho, st.m, sim.nlist, terms=terms, kind=st.kind, N=st.N,
                    body=st.body)
         ma = be.to_host(scheme.last["acc"]) * m
-        for key, mask in masks.items():
-            values[(key, part)] = sim.halo.sum(be.to_device(np.where(mask, ma, 0.0)), axis=1)
+        for s in specs:
+            mask = masks[id(s[1])]
+            if s[0] == "force":
+                key, f = (id(s[1]), part, "force"), ma
+            else:
+                key = (id(s[1]), part, "moment", s[2], s[4])
+                f = moment(x - np.asarray(s[4]).reshape(-1, 1), ma, s[2])[None, :]
+            if s[3] == part and key not in values:
+                values[key] = sim.halo.sum(be.to_device(np.where(mask, f, 0.0)), axis=1)
     # the next right-hand side is the step's: it restores the scheme's own terms
-    return [float(values[(id(s[1]), s[3])][s[2]]) for s in specs]
+    return [float(values[(id(s[1]), s[3], "force")][s[2]]) if s[0] == "force" else
+            float(values[(id(s[1]), s[3], "moment", s[2], s[4])][0]) for s in specs]

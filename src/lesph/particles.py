@@ -75,6 +75,8 @@ class Particles:
         return self.x.shape[1]
 
     FIELDS = ("x", "u", "rho", "m", "id", "kind", "N", "body")
+    # the fields a snapshot may show, by snapshot name (x is its points)
+    SNAPSHOT = {"velocity": "u", "rho": "rho", "m": "m", "id": "id", "kind": "kind"}
 
     @staticmethod
     def stored(walls: bool) -> tuple[str, ...]:

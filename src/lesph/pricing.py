@@ -94,10 +94,10 @@ def snapshot_layout(sim) -> dict[str, tuple[int, str]]:
     """(components, dtype) of each field of the run's snapshots: the state's (their arrays)
     and the scheme's (their declared kinds, float64), without evaluating anything."""
     st = sim.state
-    out = {name: (int(np.prod(a.shape[:-1], dtype=np.int64)), a.dtype.str)
-           for name, a in (("velocity", st.u), ("rho", st.rho), ("m", st.m), ("id", st.id),
-                           ("kind", st.kind))}
-    return out | {name: (c, "<f8") for name, c in sim.scheme.snapshot_components().items()}
+    out = {name: (int(np.prod(getattr(st, f).shape[:-1], dtype=np.int64)),
+                  getattr(st, f).dtype.str) for name, f in Particles.SNAPSHOT.items()}
+    out |= {name: (c, "<f8") for name, c in sim.scheme.snapshot_components().items()}
+    return {k: v for k, v in out.items() if k in sim.snapshot_names}
 
 
 def outputs(sim, steps: int | None = None) -> Outputs:

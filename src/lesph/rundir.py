@@ -255,7 +255,7 @@ class RunDir:
         attrs = {"t": sim.t, "step": sim.step_count, "dt": sim.dt, "dt_limit": sim.dt_limit,
                  "snapshot_index": sim.snapshot_index, "neighbour_builds": sim.nlist.builds,
                  "n_series": len(sim.series), "wall_s": sim.wall(), "params": sim.params,
-                 "lesph": __version__, "q_filter": sim.q_filter,
+                 "lesph": __version__, "q_filter": sim.q_filter, "motion_t0": sim.motion_t0,
                  # provenance only: a checkpoint continues on any number of ranks
                  "mpi_ranks": sim.comm.size if sim.decomposed else 0,
                  "migrations": sim.halo.migrations if sim.decomposed else 0,
@@ -284,7 +284,7 @@ class RunDir:
             return self._check(sim, path, arrays, attrs)
         scalars = self.collective(read)
         t, step, dt, dt_limit, snapshot_index, wall_offset, builds, n_series, work, q_filter, \
-            E0 = scalars
+            E0, motion_t0 = scalars
         be = sim.backend
         if sim.decomposed:
             sim.place(sim.halo.distribute(
@@ -298,7 +298,7 @@ class RunDir:
         sim.nlist.builds = builds
         sim.t, sim.step_count, sim.dt, sim.dt_limit = t, step, dt, dt_limit
         sim.snapshot_index, sim.wall_offset = snapshot_index, wall_offset
-        sim.work, sim.q_filter = work.copy(), q_filter
+        sim.work, sim.q_filter, sim.motion_t0 = work.copy(), q_filter, motion_t0
         sim.E0 = None if np.isnan(E0) else E0
         sim.reschedule()
         csv = self.path / "timeseries.csv"
@@ -344,6 +344,8 @@ class RunDir:
             work = arrays["budget_work"]
             q_filter = float(attrs["q_filter"])
             E0 = float(attrs["E0"])
+            # the time the moving bodies' particles were given at (absent before rotations)
+            motion_t0 = float(attrs.get("motion_t0", 0.0))
             if work.shape != sim.work.shape:
                 raise ValueError(f"budget_work has shape {work.shape}, expected "
                                  f"{sim.work.shape}")
@@ -360,7 +362,7 @@ class RunDir:
             raise io.CheckpointError(f"checkpoint {path} is incomplete: x_build has shape "
                                      f"{x_build.shape}, x {state.x.shape}")
         return (t, step, dt, dt_limit, snapshot_index, wall_offset, builds, n_series, work,
-                q_filter, E0)
+                q_filter, E0, motion_t0)
 
 
 SERIES_INT = ("step", "neighbour_builds")

@@ -22,6 +22,7 @@ from .diagnostics import Diagnostics
 from .domain import wrap
 from .forces import wall_forces
 from . import motion
+from . import probes as probe_specs
 from .integrators import RK4
 from .kernels import kernel_radius
 from .neighbours import NeighbourList
@@ -93,6 +94,10 @@ class Simulation:
             if make is not None else {}
         self.nbody = max(self.motions, default=0)
         self.scheme.motion = bool(self.motions)
+        self.scheme.rotation = motion.rotates(self.motions)
+        # the time at which the case's particles show the moving bodies (R(t0) = I): the
+        # run's first time (a checkpoint keeps it)
+        self.motion_t0 = 0.0
         self._dt_step = 0.0           # the step's dt, for the stage times of its right-hand sides
         # int_0^t P_X dt per budget term, the Shepard-filter energy loss, and E_K + E_C at t=0
         self.work = np.zeros(len(self.scheme.budget_terms))
@@ -102,6 +107,7 @@ class Simulation:
         self.diagnostics = Diagnostics(self.backend, self.setup.dim, self.halo)
         self.tp = params["time"]
         self.op = params["output"]
+        self.snapshot_names               # output.snapshot_fields checked before any output
         self.cfl = {"acoustic": self.tp["cfl_acoustic"], "viscous": self.tp["cfl_viscous"],
                     "force": self.tp["cfl_force"]}
         self.out = RunDir(run_dir, self.comm) if run_dir is not None else None
@@ -155,6 +161,7 @@ class Simulation:
             self.place(self.halo.distribute(full))
         if self.source is not None:
             self.t = self.source.t        # the clock goes on from the source's checkpoint
+            self.motion_t0 = self.t
         self._rebuild()
         self.reschedule()
         steps = self.case_params.get("settle_steps", 0)
@@ -176,10 +183,11 @@ class Simulation:
                               f"({sorted(self.motions) or 'none'})")
         if self.motions:
             # the moving walls start with their body's velocity at the run's first time
-            V, _ = motion.table(self.motions, self.source.t if self.source else 0.0,
-                                self.setup.dim, self.nbody)
+            t0 = self.source.t if self.source else 0.0
             moving = p.body > 0
-            p.u[:, moving] = V[:, p.body[moving]]
+            p.u[:, moving] = motion.rigid_velocity(
+                motion.table(self.motions, t0, t0, self.setup.dim, self.nbody),
+                p.x[:, moving], p.body[moving])
         return p
 
     def restart_clock(self) -> None:
@@ -273,8 +281,8 @@ class Simulation:
         t1 = time.perf_counter()
         if self.motions:
             t_s = motion.stage_time(self.t, self._dt_step, RK4.C[stage])
-            self.scheme.set_body_motion(*motion.table(self.motions, t_s, self.setup.dim,
-                                                      self.nbody))
+            self.scheme.set_body_motion(motion.table(self.motions, t_s, self.motion_t0,
+                                                     self.setup.dim, self.nbody))
         r = self.scheme.rhs(x, u, rho, self.state.m, self.nlist, kind=self.state.kind,
                             N=self.state.N, body=self.state.body,
                             stage=stage)
@@ -369,25 +377,31 @@ class Simulation:
     @cached_property
     def probes(self) -> dict:
         """The case's probes, by series column: ("pressure", point), ("extent", axis, offset)
-        [docs/physics.md §11.6], ("modes", wave vectors) [§9.4] or ("force", region, axis,
-        part) [§11.7, :func:`lesph.forces.force_columns`]; none unless the case defines
+        [docs/physics.md §11.6], ("modes", wave vectors) [§9.4], ("force", region, axis,
+        part) or ("moment", region, axis, part, centre) [§11.7,
+        :func:`lesph.forces.force_columns`]; none unless the case defines
         ``probes(params, setup)``."""
         make = getattr(self.case, "probes", None)
-        return make(self.case_params, self.setup) if make is not None else {}
+        return probe_specs.check(make(self.case_params, self.setup), self.setup) \
+            if make is not None else {}
 
     def probe_values(self) -> list[float]:
         """The probes' values in the current state (Pa for a pressure, m for an extent, J (J/m
-        in 2D) for the energy of modes, N (N/m in 2D) for a force)."""
+        in 2D) for the energy of modes, N (N/m in 2D) for a force, N m (N m/m in 2D) for a
+        moment)."""
         st, s, d = self.state, self.setup, self.diagnostics
-        specs = [spec for spec in self.probes.values() if spec[0] == "force"]
+        specs = [spec for spec in self.probes.values() if spec[0] in ("force", "moment")]
         forces = iter(wall_forces(self, specs) if specs else ())
         out = []
         for spec in self.probes.values():
-            if spec[0] == "force":
+            if spec[0] in ("force", "moment"):
                 out.append(next(forces))
             elif spec[0] == "pressure":
-                out.append(d.point_pressure(st.x, st.rho, st.m, st.kind, spec[1], s.rho0, s.c0,
+                out.append(d.point_value(st.x, st.rho, st.m, st.kind, spec[1], s.rho0, s.c0,
                                             s.h))
+            elif spec[0] == "velocity":
+                out.append(d.point_value(st.x, st.rho, st.m, st.kind, spec[1], s.rho0, s.c0,
+                                            s.h, u=st.u, axis=spec[2]))
             elif spec[0] == "modes":
                 out.append(d.mode_energy(st.x, st.u, st.rho, st.m, st.kind, spec[1],
                                          s.box.volume))
@@ -432,17 +446,39 @@ class Simulation:
         self.series.append(row)
 
     def fields(self) -> dict:
-        """Per-particle fields of the current state for a snapshot (host arrays)."""
+        """Per-particle fields of the current state for a snapshot, those of
+        ``output.snapshot_fields`` (host arrays; the scheme's fields cost a right-hand side,
+        skipped when none is chosen)."""
         st = self.state
-        self.valid_table()
-        return self.state_fields() | self.scheme.fields(st.x, st.u, st.rho, st.m, self.nlist,
-                                                        kind=st.kind, N=st.N, body=st.body)
+        names = self.snapshot_names
+        out = {k: v for k, v in self.state_fields().items() if k in names}
+        if set(names) - set(out):
+            self.valid_table()
+            out |= {k: v for k, v in self.scheme.fields(
+                st.x, st.u, st.rho, st.m, self.nlist, kind=st.kind, N=st.N,
+                body=st.body).items() if k in names}
+        return out
+
+    @cached_property
+    def snapshot_names(self) -> tuple[str, ...]:
+        """The snapshots' fields from ``output.snapshot_fields`` (id and kind always), checked
+        against those the state and the scheme have."""
+        known = list(Particles.SNAPSHOT) + list(self.scheme.snapshot_components())
+        text = self.op["snapshot_fields"].strip()
+        if text == "all":
+            return tuple(known)
+        names = [f.strip() for f in text.split(",") if f.strip()]
+        unknown = [f for f in names if f not in known]
+        if unknown or not names:
+            why = f"unknown field {unknown[0]!r}" if unknown else "no field"
+            raise ConfigError(f"output.snapshot_fields: {why}; {self.params['scheme']} "
+                              f"snapshots have {', '.join(known)} (or 'all')")
+        return tuple(f for f in known if f in set(names) | {"id", "kind"})
 
     def state_fields(self) -> dict:
         """The integrated and constant per-particle fields but x, by snapshot name (host)."""
         be, st = self.backend, self.state
-        return {"velocity": be.to_host(st.u), "rho": be.to_host(st.rho), "m": be.to_host(st.m),
-                "id": be.to_host(st.id), "kind": be.to_host(st.kind)}
+        return {name: be.to_host(getattr(st, f)) for name, f in Particles.SNAPSHOT.items()}
 
     def wall(self) -> float:
         """Wall seconds spent on this run, restarts included."""

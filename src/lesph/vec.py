@@ -131,6 +131,13 @@ def vector_ops(DIM: int) -> types.ModuleType:
             return 0.5 * (a + d) - math.sqrt(0.25 * (a - d) * (a - d) + b * b)
 
         @_jit
+        def spin(w, b, r):
+            """Omega x r with Omega = w[0, b] along z (column b of a (1, n) table):
+            Omega (-r_y, r_x)."""
+            W = w[0, b]
+            return (-W * r[1], W * r[0])
+
+        @_jit
         def inverse(M, tiny):
             """Inverse of a 2x2 matrix; the identity when |det| <= tiny (degenerate support)."""
             d = det(M)
@@ -143,6 +150,12 @@ def vector_ops(DIM: int) -> types.ModuleType:
         @_jit
         def load(a, i):
             return (a[0, i], a[1, i], a[2, i])
+
+        @_jit
+        def spin(w, b, r):
+            """Omega x r with Omega = column b of the (3, n) table w."""
+            W0, W1, W2 = w[0, b], w[1, b], w[2, b]
+            return (W1 * r[2] - W2 * r[1], W2 * r[0] - W0 * r[2], W0 * r[1] - W1 * r[0])
 
         @_jit
         def store(a, i, v):

@@ -203,9 +203,9 @@ def series_errors(gs, cs) -> dict:
         # cancellation in e(rho) near rho0
         energy = col in ("E_C", "E_residual") or col.startswith("Q_")
         E_scale = max(np.abs(series["E_K"][1]).max(), np.abs(series["E_P"][1]).max())
-        # a force probe's components on the scale of the force's largest (one is round-off
-        # where the flow is symmetric)
-        force = [c for c in series if c[:-1] == col[:-1] and "_F" in col]
+        # a force or velocity probe's components on the scale of their largest (one is
+        # round-off where the flow is symmetric)
+        force = [c for c in series if c[:-1] == col[:-1] and ("_F" in col or "_u" in col)]
         ref = (np.array([E_scale]) if energy else
                series["sum_m_abs_u"][1] if col.startswith("P_") else
                np.concatenate([series[c][1] for c in force]) if force else b)
@@ -252,17 +252,20 @@ WALL_RUNS = ([("dam_break", "ql_delta_les", {"H_dx": 50, "width": 2.0, "tank_len
               ("poiseuille", "sps", {"H_dx": 40}, 100),
               ("duct", "delta_les", {"H_dx": 10}, 50),
               ("cylinder_array", "delta_sph", {"L_dx": 40}, 100),
-              ("stokes_second", "delta_sph", {"H_dx": 40}, 100)] if GPU else
+              ("stokes_second", "delta_sph", {"H_dx": 40}, 100),
+              ("taylor_couette", "delta_sph", {"gap_dx": 40}, 100)] if GPU else
              [("dam_break", "ql_delta_les", {"H_dx": 8}, 2),
               # the case files under -m slow (their delta_sph wall kernels cost the
               # simulator about 2 minutes)
               pytest.param("cylinder_array", "delta_sph", {"L_dx": 16}, 2,
                            marks=pytest.mark.slow),
               pytest.param("stokes_second", "delta_sph", {"H_dx": 10}, 2,
+                           marks=pytest.mark.slow),
+              pytest.param("taylor_couette", "delta_sph", {"gap_dx": 8}, 2,
                            marks=pytest.mark.slow)])
 # the case files among them (examples/, the public case API: an obstacle's normals and force
-# probe, a moving wall body)
-CASE_FILES = {"cylinder_array", "stokes_second"}
+# probe, a moving wall body, a turning one with moment and velocity probes)
+CASE_FILES = {"cylinder_array", "stokes_second", "taylor_couette"}
 
 
 @pytest.mark.parametrize("case,name,extra,steps", WALL_RUNS)

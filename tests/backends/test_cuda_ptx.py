@@ -100,21 +100,24 @@ def recorded(monkeypatch_module):
             sim.initialise()
             sim.step()
             sim.record()
-    # a moving wall body (lesph.motion), from a case file: only its wall passes' motion
-    # variants are new kinds of body (the rest of its stage list compiles as the other runs')
+    # a turning wall body (lesph.motion) with velocity probes, from a case file: only its wall
+    # passes' rotation variants (a superset of the translation's) and the velocity probe are
+    # new kinds of body (the rest of its stage list compiles as the other runs')
     from lesph.cases import CASES, load_file
-    load_file(Path(__file__).resolve().parents[2] / "examples" / "stokes_second.py")
+    load_file(Path(__file__).resolve().parents[2] / "examples" / "taylor_couette.py")
     mover = Recording()
     monkeypatch_module.setattr(lesph.simulation, "make_backend", lambda name, threads: mover)
     try:
-        sim = lesph.simulation.Simulation(resolve({"case": "stokes_second",
-                                                   "stokes_second": {"H_dx": 10}}))
+        sim = lesph.simulation.Simulation(resolve({"case": "taylor_couette",
+                                                   "taylor_couette": {"gap_dx": 8}}))
         sim.initialise()
         sim.step()
+        sim.record()
     finally:
-        CASES.pop("stokes_second", None)
+        CASES.pop("taylor_couette", None)
         monkeypatch_module.setattr(lesph.simulation, "make_backend", lambda name, threads: be)
-    be.seen.update({k: v for k, v in mover.seen.items() if "motion=True" in k})
+    be.seen.update({k: v for k, v in mover.seen.items()
+                    if "rotation=True" in k or "velocity=True" in k})
     # the settling of a still tank (lesph.settle)
     lesph.simulation.Simulation(resolve({"case": "hydrostatic_tank", "hydrostatic_tank": {
         "H_dx": 8, "settle_steps": 3}})).initialise()
@@ -147,23 +150,33 @@ def test_every_body_factory_is_covered(recorded):
     assert len(compiled) >= 19      # the kinds of body lesph has: a floor against a blind pattern
 
 
+def body_dim(key: str) -> int:
+    """The dimension a body was made for, from its key (DIM=3 in its options; 2 otherwise:
+    bodies without DIM, the reductions and sorts, go with the 2D ones)."""
+    return 3 if "DIM=3" in key else 2
+
+
 # libdevice's sin and cos branch to an out-of-line Payne-Hanek argument reduction for huge
 # arguments (|x| >~ 1e5 rad); a phase k . x of the mode diagnostics (|k . x| < 1e3) never takes it
 TAKEN_NEVER = ("__internal_trig_reduction_slowpathd",)
 
 
+# the 3D variants of the bodies (the same sources at DIM = 3) under -m slow: CI time
 @pytest.mark.skipif(not ok, reason=f"numba-cuda cannot compile PTX here ({why}); "
                     "see docs/usage.md, 'PTX check'")
-def test_every_body_compiles_to_ptx_without_calls(recorded):
+@pytest.mark.parametrize("dims", [(2,), pytest.param((3,), marks=pytest.mark.slow)])
+def test_every_body_compiles_to_ptx_without_calls(recorded, dims):
     failures = {}
-    for key, (body, P, O) in recorded.items():
+    chosen = {k: v for k, v in recorded.items() if body_dim(k) in dims}
+    assert len(chosen) > 20
+    for key, (body, P, O) in chosen.items():
         text = cuda.ptx(body, P, O, cc=(9, 0))
         assert ".target sm_90" in text, key
         found = [c for c in cuda.calls(text) if not any(t in c for t in TAKEN_NEVER)]
         if found:
             failures[key] = found[:3]
-    print(f"\n{len(recorded)} bodies ({len({b.stage for b, _, _ in recorded.values()})} kinds) "
-          f"compiled to PTX for sm_90; with call instructions: {len(failures)}")
+    print(f"\n{len(chosen)} bodies ({len({b.stage for b, _, _ in chosen.values()})} kinds) "
+          f"of {dims}D compiled to PTX for sm_90; with call instructions: {len(failures)}")
     assert failures == {}
 
 

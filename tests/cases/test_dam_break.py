@@ -40,7 +40,7 @@ def test_gauge_pressure_is_the_shepard_interpolation_of_the_fluid():
     pts = np.array([[0.05 * H, 0.25 * H, 0.0, 0.25 * H], [0.5 * H, 0.3 * H, 0.1 * H, 1.3 * H]])
     host = host_pressure(sim, pts[:, :3])
     for k in range(pts.shape[1]):
-        p = sim.diagnostics.point_pressure(sim.state.x, sim.state.rho, sim.state.m,
+        p = sim.diagnostics.point_value(sim.state.x, sim.state.rho, sim.state.m,
                                            sim.state.kind, tuple(pts[:, k]), s.rho0, s.c0, s.h)
         if k == 3:
             assert p == 0.0

@@ -92,14 +92,17 @@ def last_snapshot(run: Path) -> dict:
     return {k: np.ascontiguousarray(v[..., order]) for k, v in (data | {"points": pts}).items()}
 
 
-@pytest.mark.parametrize("name, key, res", [("shear_wave", "L_dx", 40),
-                                            ("cylinder_array", "L_dx", 24),
-                                            ("stokes_second", "H_dx", 20)])
+@pytest.mark.parametrize("name, key, res", [
+    ("shear_wave", "L_dx", 40), ("cylinder_array", "L_dx", 24), ("taylor_couette", "gap_dx", 12),
+    # a translating body crossing the blocks: under -m slow (the turning one covers the
+    # motion terms; CI time)
+    pytest.param("stokes_second", "H_dx", 20, marks=pytest.mark.slow)])
 def test_a_case_file_is_bitwise_on_two_ranks(tmp_path, name, key, res):
     """A user's case file (examples/shear_wave.py; examples/cylinder_array.py, an obstacle's
-    wall particles with their normals and its force probe; examples/stokes_second.py, a moving
-    wall whose particles cross the ranks' blocks): on 2 ranks, the serial state and time series
-    bitwise; each rank loads the file, rank 0 records it."""
+    wall particles with their normals and its force probe; examples/taylor_couette.py, a
+    turning body whose particles cross the ranks' blocks, its moment and velocity probes;
+    examples/stokes_second.py, a translating wall): on 2 ranks, the serial state and time
+    series bitwise; each rank loads the file, rank 0 records it."""
     args = [Path(__file__).resolve().parents[2] / "examples" / f"{name}.py", "--set",
             f"{name}.{key}={res}", "--set", "numerics.threads=1", "--set", "time.max_steps=15",
             "--set", "output.snapshot_every=0", "--quiet"]
@@ -202,6 +205,7 @@ def test_blow_up_ends_every_rank_with_one_line_and_keeps_the_checkpoint(tmp_path
     assert pts.shape == (3, 256) and sorted(data["id"].tolist()) == list(range(256))
 
 
+@pytest.mark.slow            # compiles every kernel of a run in a fresh cache: 85 s of CI
 def test_cold_cache_mpi_run_compiles_in_a_plain_child_and_equals_a_warm_run(tmp_path):
     """The kernels are compiled by one child process without MPI's launch variables (which
     would make it try to join the job and fail), so the ranks load cached code: a run on a

@@ -83,3 +83,20 @@ def wall_free_slip_velocity_i(sum_uW, sum_W):
     if sum_W > 0.0:
         return sum_uW / sum_W
     return 0.0
+
+
+@physics
+def rigid_body_velocity_i(V, Omega_x_r):
+    """One component of u_w = V + Omega x r, the velocity of a point of a rigid body at
+    r = x - c from its pivot c, with V the pivot's velocity and Omega the angular velocity
+    [docs/physics.md §11.8] (2D: Omega x r = Omega (-r_y, r_x)).  Units: m/s."""
+    return V + Omega_x_r
+
+
+@physics
+def rigid_body_acceleration_i(A, alpha_x_r, Omega_x_Omega_x_r):
+    """One component of a_w = A + alpha x r + Omega x (Omega x r), the acceleration of a point
+    of a rigid body at r = x - c from its pivot (A the pivot's acceleration, alpha = dOmega/dt;
+    the last term the centripetal one, -|Omega|^2 r in 2D)   [docs/physics.md §11.8].
+    Units: m/s^2."""
+    return A + alpha_x_r + Omega_x_Omega_x_r

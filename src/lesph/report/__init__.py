@@ -1,4 +1,5 @@
-"""Figures and tables of finished decaying-turbulence runs (``lesph report``, ``lesph study``).
+"""Figures and tables of finished decaying-turbulence runs (``lesph report``, ``lesph study``);
+runs of any other case get :mod:`lesph.report.any_run`'s report.
 
 Everything is computed from what a run directory holds (params.toml, timeseries.csv and the
 snapshots), so figures can be redrawn without recomputing.  One module a concern:
@@ -139,9 +140,15 @@ def report(run_dirs, out, figures=FIGURES, times=None, pressure_times=None,
     unknown = set(figures) - set(FIGURES)
     if unknown:
         raise ReportError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
-    runs = [load_run(d) for d in run_dirs]
-    if not runs:
+    if not run_dirs:
         raise ReportError("no run directories given")
+    cases = {case_of(d) for d in run_dirs}
+    if cases != {"decaying_turbulence"}:
+        if "decaying_turbulence" in cases:
+            raise ReportError("decaying_turbulence runs are reported together, apart from "
+                              "runs of other cases")
+        return _report_any(run_dirs, Path(out), tag, command)
+    runs = [load_run(d) for d in run_dirs]
     times, pressure_times = choose_times(runs, times, pressure_times, log)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -150,6 +157,29 @@ def report(run_dirs, out, figures=FIGURES, times=None, pressure_times=None,
         warnings.filterwarnings("ignore", module="matplotlib")
         return _write(runs, out, figures, times, pressure_times, references, tag, title,
                       command)
+
+
+def case_of(d) -> str | None:
+    """The case of the run directory ``d`` (its params.toml), None without one."""
+    from ..config import load_toml
+    p = Path(d) / "params.toml"
+    if not p.is_file():
+        raise ReportError(f"{d}: no params.toml (not a lesph run directory, or not started)")
+    return load_toml(p).get("case")
+
+
+def _report_any(run_dirs, out: Path, tag: str, command: str) -> Path:
+    """The report of runs of any other case (:mod:`lesph.report.any_run`): a section each."""
+    from .any_run import report_run
+    out.mkdir(parents=True, exist_ok=True)
+    md = ["# Run report", ""] + ([f"Made by `{command}`.", ""] if command else [])
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", module="matplotlib")
+        for d in run_dirs:
+            md += report_run(d, out, command)
+    path = out / f"summary{tag}.md"
+    io.atomic_write_text(path, "\n".join(md) + "\n")
+    return path
 
 
 def _write(runs, out, figures, times, pressure_times, references, tag, title, command) -> Path:

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..domain import Box
 from ..gather import MATRIX, SCALAR, VECTOR, body, inputs, outputs
+from .. import motion
 from ..halo import Halo
 from ..operators import geometry
 from ..physics.eos import particle_volume_i, pressure_linear_i
@@ -114,6 +115,7 @@ class Scheme:
         # moving wall bodies (lesph.motion): set by the simulation before the first right-hand
         # side; the wall passes compile their motion terms only then
         self.motion = False
+        self.rotation = False
         # with walls, the stage list completed by the wall passes and the body force, whose
         # power is one more budget term  [lesph.schemes.walls]
         self.stages, self.rate_fields = (
@@ -135,16 +137,16 @@ class Scheme:
         s = self.setup
         # g: zeros without walls (a periodic case has no body force; its bodies never read it)
         return {"rho0": s.rho0, "c0": s.c0, "nu": s.nu,
-                "g": self.backend.constant(np.array(s.body_force, dtype=np.float64)),
-                "body_v": self.backend.constant(np.zeros((s.dim, 1))),
-                "body_a": self.backend.constant(np.zeros((s.dim, 1)))}
+                "g": self.backend.constant(np.array(s.body_force, dtype=np.float64))} \
+            | {k: self.backend.constant(v)
+               for k, v in motion.table({}, 0.0, 0.0, s.dim, 0).items()}
 
-    def set_body_motion(self, V: np.ndarray, A: np.ndarray) -> None:
-        """The moving wall bodies' velocities and accelerations at the coming right-hand side's
-        time, each (DIM, bodies + 1) (:mod:`lesph.motion`)."""
+    def set_body_motion(self, tables: dict) -> None:
+        """The moving wall bodies' kinematic tables at the coming right-hand side's time
+        (:func:`lesph.motion.table`)."""
         be = self.backend
-        self.consts["body_v"] = be.constant(np.ascontiguousarray(V, dtype=np.float64))
-        self.consts["body_a"] = be.constant(np.ascontiguousarray(A, dtype=np.float64))
+        for k, v in tables.items():
+            self.consts[k] = be.constant(np.ascontiguousarray(v, dtype=np.float64))
 
     def filters_now(self, step: int) -> bool:
         """Whether after_step will change the state at this step (outside the budget)."""

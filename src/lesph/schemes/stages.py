@@ -86,7 +86,8 @@ class Pass:
 def check_stages(scheme_name: str, stages, constants) -> None:
     """Raise ValueError unless every input of every pass is available when the pass runs, every
     output is new, and ``reads`` and ``reduce`` name fields of the pass."""
-    have = set(STATE_FIELDS)
+    # the box (length, per) and the kernel constants are there for any pass that names them
+    have = set(STATE_FIELDS) | set(GEOMETRY_FIELDS[3:])
     for p in stages:
         where = f"{scheme_name} pass {p.name!r}"
         fields = p.In._fields[len(GEOMETRY_FIELDS):] if p.gathers else p.In._fields

@@ -39,7 +39,8 @@ from ..kernels import wendland_c2_W
 from ..particles import FLUID, WALL
 from ..physics.energy import term_power_i
 from ..physics.eos import density_linear_i, particle_volume_i
-from ..physics.walls import (wall_free_slip_velocity_i, wall_noslip_velocity_i,
+from ..physics.walls import (rigid_body_acceleration_i, rigid_body_velocity_i,
+                             wall_free_slip_velocity_i, wall_noslip_velocity_i,
                              wall_pressure_i, wall_split_velocity_i, wall_tangential_velocity_i)
 from ..vec import vector_ops
 from . import free_surface as free_surface_passes
@@ -47,24 +48,77 @@ from .stages import Pass
 
 BODY_FORCE = "body_force"      # the budget term of g
 
-WallStateIn = inputs("WallStateIn", "kind N body u rho p V m g body_a rho0 c0",
+# the moving bodies' kinematic tables (lesph.motion.TABLES)
+BODY_TABLES = "body_v body_a body_c body_w body_dw body_R"
+WallStateIn = inputs("WallStateIn", f"kind N body u rho p V m g rho0 c0 {BODY_TABLES}",
                      __name__)
 WallStateOut = outputs("WallStateOut", __name__, u=VECTOR, rho=SCALAR, p=SCALAR, V=SCALAR,
                        u_div=VECTOR)
 WallStillIn = inputs("WallStillIn", "kind du dxdt", __name__, geometry=False)
 WallStillOut = outputs("WallStillOut", __name__, du=VECTOR, dxdt=VECTOR)
-FluidRatesIn = inputs("FluidRatesIn", "kind body m u acc drho pw g body_v body_a", __name__,
-                      geometry=False)
+FluidRatesIn = inputs("FluidRatesIn", f"x length per kind body m u acc drho pw g {BODY_TABLES}",
+                      __name__, geometry=False)
 FluidRatesTransportIn = inputs("FluidRatesTransportIn",
-                               "kind body m u dxdt acc drho pw g body_v body_a", __name__,
-                               geometry=False)
+                               f"x length per kind body m u dxdt acc drho pw g {BODY_TABLES}",
+                               __name__, geometry=False)
 FluidRatesOut = outputs("FluidRatesOut", __name__, dxdt_f=VECTOR, acc_f=VECTOR, drho_f=SCALAR,
                         pw_f=POWER)
 RATES = ("dxdt_f", "acc_f", "drho_f")
 
 
 @lru_cache(maxsize=None)
-def wall_state_body(DIM, FREE_SLIP=False, MOTION=False):
+def rigid_ops(DIM, ROTATION):
+    """Inline kinematics of a particle i of a moving body b from the tables of
+    :mod:`lesph.motion` in the inputs P: ``velocity(i, b, P)`` = V + Omega x r and
+    ``acceleration(i, b, P)`` = A + alpha x r + Omega x (Omega x r), r = x_i - c_b (minimum
+    image), by :func:`rigid_body_velocity_i` and :func:`rigid_body_acceleration_i`; without
+    ROTATION V and A (no body rotates: nothing else is computed)."""
+    v = vector_ops(DIM)
+    load = v.load
+    if DIM == 2:
+        @inline
+        def rigid_u(V, Wr):
+            return (rigid_body_velocity_i(V[0], Wr[0]), rigid_body_velocity_i(V[1], Wr[1]))
+
+        @inline
+        def rigid_a(A, ar, WWr):
+            return (rigid_body_acceleration_i(A[0], ar[0], WWr[0]),
+                    rigid_body_acceleration_i(A[1], ar[1], WWr[1]))
+    else:
+        @inline
+        def rigid_u(V, Wr):
+            return (rigid_body_velocity_i(V[0], Wr[0]), rigid_body_velocity_i(V[1], Wr[1]),
+                    rigid_body_velocity_i(V[2], Wr[2]))
+
+        @inline
+        def rigid_a(A, ar, WWr):
+            return (rigid_body_acceleration_i(A[0], ar[0], WWr[0]),
+                    rigid_body_acceleration_i(A[1], ar[1], WWr[1]),
+                    rigid_body_acceleration_i(A[2], ar[2], WWr[2]))
+
+    @inline
+    def arm(i, b, P):
+        return v.disp(load(P.body_c, b), load(P.x, i), v.tup(P.length), v.tup(P.per))
+
+    @inline
+    def velocity(i, b, P):
+        if not ROTATION:
+            return load(P.body_v, b)
+        return rigid_u(load(P.body_v, b), v.spin(P.body_w, b, arm(i, b, P)))
+
+    @inline
+    def acceleration(i, b, P):
+        if not ROTATION:
+            return load(P.body_a, b)
+        r = arm(i, b, P)
+        return rigid_a(load(P.body_a, b), v.spin(P.body_dw, b, r),
+                       v.spin(P.body_w, b, v.spin(P.body_w, b, r)))
+
+    return velocity, acceleration
+
+
+@lru_cache(maxsize=None)
+def wall_state_body(DIM, FREE_SLIP=False, MOTION=False, ROTATION=False):
     """The ``wall_state`` pass: on a wall particle w, the sums over fluid neighbours f of W_wf,
     p_f W_wf, rho_f (x_w - x_f) W_wf and u_f W_wf, closed by :func:`wall_pressure_i`,
     :func:`density_linear_i`, :func:`wall_noslip_velocity_i` and, for the continuity term,
@@ -72,11 +126,13 @@ def wall_state_body(DIM, FREE_SLIP=False, MOTION=False):
     (:mod:`lesph.geometry`): the components in N's range are the normal ones; fluid particles
     gather nothing and copy their u, rho, p, V (and u as u_div).  FREE_SLIP: the tangential
     components of u~ (outside N's range) are the fluid's mean, :func:`wall_free_slip_velocity_i`.
-    MOTION: a wall particle of a moving body b (``body``) has the body's acceleration
-    ``body_a[:, b]`` as a_w in its pressure and its own velocity as its tangential one in the
-    continuity term (:mod:`lesph.motion`)."""
+    MOTION: a wall particle of a moving body b (``body``) has the body's acceleration at its
+    place as a_w in its pressure and its own velocity as its tangential one in the continuity
+    term; ROTATION: some body rotates, and a particle's normal projector is R_b N R_b^T, turned
+    with its body (:mod:`lesph.motion`)."""
     v = vector_ops(DIM)
     load, store, zero, axpy, dot = v.load, v.store, v.zero, v.axpy, v.dot
+    _, rigid_acceleration = rigid_ops(DIM, ROTATION)
 
     @inline
     def active(i, P):
@@ -112,10 +168,14 @@ def wall_state_body(DIM, FREE_SLIP=False, MOTION=False):
     def finish(i, c, acc, P, O):
         if P.kind[i] == WALL:
             sW, spW, srW, suW = acc
+            N = v.mload(P.N, i)
             if MOTION:
                 b = P.body[i]
-                g_rel = v.axpy(-1.0, load(P.body_a, b), v.tup(P.g))
+                g_rel = v.axpy(-1.0, rigid_acceleration(i, b, P), v.tup(P.g))
                 moves = b > 0
+                if ROTATION and moves:
+                    R = v.mload(P.body_R, b)
+                    N = v.mmul_t(v.mmul_t(R, N), R)      # R N R^T (N symmetric)
             else:
                 g_rel = v.tup(P.g)
                 moves = False
@@ -124,7 +184,6 @@ def wall_state_body(DIM, FREE_SLIP=False, MOTION=False):
             O.p[i] = p_w
             O.rho[i] = rho_w
             O.V[i] = particle_volume_i(P.m[i], rho_w)
-            N = v.mload(P.N, i)
             general = False
             # along a box's axes (N's rows e_a or 0) each component is split on its own: the
             # products N u below are then not needed
@@ -165,7 +224,8 @@ def wall_state_body(DIM, FREE_SLIP=False, MOTION=False):
             store(O.u_div, i, load(P.u, i))
 
     return pair_gather(v, init, pair, finish, "walls.wall_state",
-                       f"DIM={DIM},free_slip={FREE_SLIP},motion={MOTION}", active=active)
+                       f"DIM={DIM},free_slip={FREE_SLIP},motion={MOTION},rotation={ROTATION}",
+                       active=active)
 
 
 @lru_cache(maxsize=None)
@@ -183,18 +243,19 @@ def wall_still_body(DIM):
 
 
 @lru_cache(maxsize=None)
-def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB, MOTION=False):
+def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB, MOTION=False, ROTATION=False):
     """dx/dt (u, or the scheme's dx/dt with TRANSPORT), du/dt + g and drho/dt on fluid particles,
     zero on walls; with BUDGET, the NB - 1 term powers on fluid particles and, in the last
     column, the power of the body force m_i u_i . g   [docs/physics.md §7, §11.2].  MOTION: a
-    wall particle of a moving body b has dx/dt = body_v[:, b] and du/dt = body_a[:, b], the
-    body's velocity and acceleration at the stage time (:mod:`lesph.motion`; its u here is the
-    wall state's no-slip mirror, not its own)."""
+    wall particle of a moving body b has dx/dt = u_w and du/dt = a_w, the rigid body's
+    velocity and acceleration at its place and the stage time (:mod:`lesph.motion`; ROTATION:
+    some body rotates; its u here is the wall state's no-slip mirror, not its own)."""
     v = vector_ops(DIM)
     load, store, dot, axpy = v.load, v.store, v.dot, v.axpy
+    rigid_velocity, rigid_acceleration = rigid_ops(DIM, ROTATION)
 
-    @body(f"DIM={DIM},transport={TRANSPORT},budget={BUDGET},nb={NB},motion={MOTION}",
-          stage="walls.fluid_rates")
+    @body(f"DIM={DIM},transport={TRANSPORT},budget={BUDGET},nb={NB},motion={MOTION},"
+          f"rotation={ROTATION}", stage="walls.fluid_rates")
     def fluid_rates(i, P, O):
         fluid = P.kind[i] == FLUID
         g = v.tup(P.g)
@@ -203,8 +264,8 @@ def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB, MOTION=False):
             store(O.acc_f, i, axpy(1.0, g, load(P.acc, i)))
             O.drho_f[i] = P.drho[i]
         elif MOTION and P.body[i] > 0:
-            store(O.dxdt_f, i, load(P.body_v, P.body[i]))
-            store(O.acc_f, i, load(P.body_a, P.body[i]))
+            store(O.dxdt_f, i, rigid_velocity(i, P.body[i], P))
+            store(O.acc_f, i, rigid_acceleration(i, P.body[i], P))
             O.drho_f[i] = 0.0
         else:
             store(O.dxdt_f, i, v.zero())
@@ -220,7 +281,7 @@ def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB, MOTION=False):
 
 
 def _wall_state(scheme, terms):
-    return wall_state_body(scheme.dim, scheme.setup.free_slip, scheme.motion)
+    return wall_state_body(scheme.dim, scheme.setup.free_slip, scheme.motion, scheme.rotation)
 
 
 def _wall_still(scheme, terms):
@@ -230,7 +291,7 @@ def _wall_still(scheme, terms):
 def _fluid_rates(transport):
     def make(scheme, terms):
         return fluid_rates_body(scheme.dim, transport, scheme.budget, len(scheme.budget_terms),
-                                scheme.motion)
+                                scheme.motion, scheme.rotation)
     return make
 
 
