@@ -136,6 +136,15 @@ BAD_FILES = [
     ("nobody.py", (ROOT / "examples" / "stokes_second.py").read_text().replace(
         "return {1: Motion(", "return {2: Motion("),
      ["the wall bodies of its particles ([1]) are not those motion() moves ([2])"]),
+    # examples/taylor_couette.py with its velocity line reaching outside the box, and with a
+    # turning body whose motion has no pivot
+    ("farprobe.py", (ROOT / "examples" / "taylor_couette.py").read_text().replace(
+        '(p["R2"] - dr, 0.0), LINE)', '(p["R2"] + 10.0, 0.0), LINE)'),
+     ["probe 'line1_ux': the point (2.4625, 0) is outside the domain (-2.25, -2.25) .. "
+      "(2.25, 2.25)"]),
+    ("nopivot.py", (ROOT / "examples" / "taylor_couette.py").read_text().replace(
+        ", centre=(0.0, 0.0))}", ")}"),
+     ["nopivot.py:", "motion(): Motion: a rotation needs its centre"]),
 ]
 
 

@@ -13,7 +13,8 @@ from lesph.init_from import RECORD, read_source
 from lesph.io import read_checkpoint
 from lesph.kernels import kernel_norm, smoothing_length, wendland_c2_W
 from lesph.particles import FLUID, WALL
-from lesph.rundir import RunDir, restart, start
+from lesph.app import restart, start
+from lesph.rundir import RunDir
 from lesph.runconfig import resolve
 from lesph.simulation import Simulation
 

@@ -7,7 +7,8 @@ import sys
 import pytest
 
 from lesph import pricing
-from lesph.rundir import RunDir, start
+from lesph.app import start
+from lesph.rundir import RunDir
 from lesph.runconfig import resolve
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lesph.rundir import restart, start
+from lesph.app import restart, start
 from test_simulation import state_of, tg_params
 
 

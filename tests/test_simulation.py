@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from lesph.rundir import start
+from lesph.app import start
 from lesph.runconfig import resolve
 from lesph.simulation import Simulation
 

@@ -6,7 +6,7 @@ Public facade::
     sim = Simulation(resolve({"case": "taylor_green"}), run_dir="runs/tg")
 """
 
-__version__ = "0.1.0"
+from .version import __version__
 
 
 def __getattr__(name):

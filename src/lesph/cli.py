@@ -235,7 +235,8 @@ def cmd_run(args) -> int:
     from .config import ConfigError, parse_override
     from .io import CheckpointError
     from .runconfig import resolve
-    from .rundir import OutputError, RunDir, RunDirError, restart, start
+    from .app import restart, start
+    from .rundir import OutputError, RunDir, RunDirError
     from .simulation import BlowUp
     from .parallel import ParallelUnavailable, comm
     from .parallel.decomposition import DecompositionError

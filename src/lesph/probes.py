@@ -42,6 +42,10 @@ def velocity_columns(name: str, points, dim: int) -> dict:
             for k, pt in enumerate(pts) for a in range(dim)}
 
 
+def _text(v) -> str:
+    return "(" + ", ".join(f"{float(a):g}" for a in v) + ")"
+
+
 def check(probes, setup) -> dict:
     """The case's probes checked: a dict of identifier-like column names -> specs of
     :data:`KINDS`, points of DIM finite numbers inside the box, axes in range; one-line
@@ -64,8 +68,8 @@ def check(probes, setup) -> dict:
                 raise ConfigError(f"probe {col!r}: the point must be {d} finite numbers, got "
                                   f"{spec[1:2]!r}")
             if (pt < lo).any() or (pt > hi).any():
-                raise ConfigError(f"probe {col!r}: the point {tuple(pt)} is outside the domain "
-                                  f"{tuple(lo)}..{tuple(hi)}")
+                raise ConfigError(f"probe {col!r}: the point {_text(pt)} is outside the domain "
+                                  f"{_text(lo)} .. {_text(hi)}")
         where = {"velocity": 2, "extent": 1, "force": 2, "moment": 2}.get(kind)
         if where is not None:
             axes = (2,) if (kind == "moment" and d == 2) else range(d)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
-from . import __version__
+__version__ = "0.1.0"
 
 
 def git_commit() -> str | None:

@@ -23,7 +23,7 @@ import pytest
 from lesph.backends import make
 from lesph.neighbours import NeighbourList
 from lesph.runconfig import resolve
-from lesph.rundir import restart, start
+from lesph.app import restart, start
 from lesph.schemes import SCHEMES
 from lesph.simulation import Simulation
 from helpers import defaults, disordered, periodic_box

@@ -47,7 +47,7 @@ def test_default_case_error_against_the_exact_decay(tmp_path):
     """The embedded default (packed start, ql_delta_les, L/dx = 100, to tU/L = 2): the max|u|
     error measured in validation/taylor_green/start.md is +0.05 % at tU/L = 2 and at most
     -0.28 % over the run (bounds 0.5 % and 1 %); the lattice start loses 4.6 %."""
-    from lesph.rundir import start
+    from lesph.app import start
     sim = start(resolve({}), tmp_path / "run", progress=False)
     cols = sim.series_columns()
     series = {c: np.array([r[cols.index(c)] for r in sim.series]) for c in ("t", "u_max")}

@@ -8,7 +8,7 @@ from lesph import io as lio
 from lesph.cli import main
 from lesph.report.any_run import probe_columns, probe_groups
 from lesph.runconfig import resolve
-from lesph.rundir import start
+from lesph.app import start
 
 
 def test_report_of_a_dam_break_run(tmp_path, capsys):

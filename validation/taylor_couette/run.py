@@ -139,6 +139,8 @@ def figure(results: dict) -> None:
                  label=f"{op}: ring-mean profile")
         a.loglog(res, [abs(results[(op, r)]["inner"]) for r in res], mk + "--",
                  label=f"{op}: inner torque")
+        a.loglog(res, [abs(results[(op, r)]["outer"]) for r in res], mk + ":",
+                 label=f"{op}: outer torque")
         for r in res:
             d = np.loadtxt(DATA / f"series_{op}_{r}.csv", delimiter=",", skiprows=1)
             b.plot(d[:, 0], d[:, 1], label=f"{op} {r}: inner")
@@ -154,7 +156,7 @@ def figure(results: dict) -> None:
     b.axhline(ex.torque(q), color="k", ls="--", label="−4πμB")
     b.set_xlabel("t")
     b.set_ylabel("torque on the inner cylinder (N m/m)")
-    b.set_ylim(1.2 * ex.torque(q), 0.8 * ex.torque(q))
+    b.set_ylim(1.15 * ex.torque(q), 0.6 * ex.torque(q))
     b.legend(fontsize=6)
     fine = [(op, r) for (op, r) in results if op == OPERATORS[0]]
     if fine:

@@ -36,7 +36,7 @@ def variant(scheme: str, operator: str | None) -> str:
 def run(scheme: str, res: int, t_end: float, Re: float, work: Path,
         threads: int = 0, operator: str | None = None) -> tuple[dict, float]:
     from lesph.runconfig import resolve
-    from lesph.rundir import start
+    from lesph.app import start
     from lesph.schemes import operator_settings
     ops = {} if operator is None else operator_settings(scheme, operator)
     params = resolve({"case": "taylor_green", "scheme": scheme, scheme: ops,

@@ -28,7 +28,7 @@ STARTS = ("lattice", "packed")
 
 
 def run(start: str, res: int, work: Path, threads: int) -> float:
-    from lesph.rundir import start as start_run
+    from lesph.app import start as start_run
     from lesph.runconfig import resolve
     params = resolve({"taylor_green": {"L_dx": res, "start": start},
                       "numerics": {"threads": threads}})

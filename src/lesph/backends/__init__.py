@@ -8,13 +8,9 @@ CUDA backend where no GPU can run raises :class:`BackendUnavailable` with the re
 
 from __future__ import annotations
 
-from .base import Backend
+from .base import Backend, BackendUnavailable
 
 NAMES = ("cpu", "cuda")
-
-
-class BackendUnavailable(RuntimeError):
-    """The backend named cannot run on this machine (the message says why)."""
 
 
 def require(name: str) -> str:
@@ -22,10 +18,7 @@ def require(name: str) -> str:
     :class:`BackendUnavailable`, whose message says why, where it cannot run here."""
     if name == "cuda":
         from . import cuda
-        ok, why = cuda.device_status()
-        if not ok:
-            raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
-        return why
+        return cuda.require()
     return ""
 
 

@@ -18,6 +18,10 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 
+
+class BackendUnavailable(RuntimeError):
+    """The backend named cannot run on this machine (the message says why)."""
+
 class Backend(ABC):
     """Array allocation, kernel launch, fixed-order reductions, cell sort, host/device copies."""
 

@@ -43,7 +43,7 @@ from functools import lru_cache
 import numba as nb
 import numpy as np
 
-from .base import Backend
+from .base import Backend, BackendUnavailable
 
 cuda = None         # numba.cuda, imported on first use (a module global: the simulator swaps it)
 
@@ -73,6 +73,15 @@ def available() -> tuple[bool, str]:
     except Exception as e:              # ImportError, or NvvmSupportError without the wheels
         return False, f"{type(e).__name__}: {' '.join(str(e).split())[:200]}"
     return True, ""
+
+
+def require() -> str:
+    """The GPU a CUDA backend would run on (one line); raises :class:`BackendUnavailable`,
+    whose message says why, where it cannot run here."""
+    ok, why = device_status()
+    if not ok:
+        raise BackendUnavailable(f"numerics.backend = 'cuda' cannot run here: {why}")
+    return why
 
 
 def device_status() -> tuple[bool, str]:
@@ -258,8 +267,7 @@ class CudaBackend(Backend):
 
     def __init__(self, threads: int | None = 0):
         super().__init__()
-        from . import require
-        self.device = require("cuda")
+        self.device = require()
         self.sim = simulator()
         c = _cuda()
         from . import cuda_kernels as ck

@@ -77,11 +77,12 @@ def _user_line(e: BaseException, path: Path) -> str:
 
 def call_user(path, what: str, f, *args):
     """``f(*args)`` of a case file, its exceptions as one CaseFileError naming the file and
-    line (a ConfigError it raises is the user's own message and passes as it is)."""
+    line (a ConfigError it raises, the user's own or one of lesph's API it calls, stays a
+    ConfigError, its message after the file and line)."""
     try:
         return f(*args)
-    except ConfigError:
-        raise
+    except ConfigError as e:
+        raise type(e)(f"{_user_line(e, Path(path))}: {what}: {e}") from None
     except Exception as e:                                    # a user's code: anything
         raise CaseFileError(f"{_user_line(e, Path(path))}: {what}: {type(e).__name__}: "
                             f"{e}") from None
