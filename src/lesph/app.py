@@ -29,13 +29,14 @@ def _warm(params: dict) -> None:
 
 
 def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=None,
-          accepted=None):
+          accepted=None, callbacks=()):
     """Create a run directory, initialise and run; returns the Simulation.  ``warm``: compile
     the kernels in a child process first (:mod:`lesph.warm`), as ``lesph run`` does; ``stop``:
     the :class:`lesph.stop.StopRequests` the time loop looks at; ``source``: the
     :class:`lesph.init_from.Source` (from :func:`lesph.init_from.read_source`) whose fluid's u
     and rho and time the run starts from; ``accepted(sim)``: called once every refusal is
-    past (``lesph run`` prints its header there)."""
+    past (``lesph run`` prints its header there); ``callbacks``: the
+    :class:`lesph.callbacks.Callback` s of the run."""
     from .simulation import Simulation
     sim = Simulation(params, run_dir)
     sim.stop = stop
@@ -60,13 +61,14 @@ def start(params: dict, run_dir, progress=True, warm=False, stop=None, source=No
             with writing(path):
                 io.atomic_write_text(path, record)
         sim.out.collective(write)
-    sim.run(progress=progress)
+    sim.run(progress=progress, callbacks=callbacks)
     return sim
 
 
-def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, stop=None):
-    """Continue the run in ``run_dir`` from its last readable checkpoint (``warm`` and ``stop``
-    as for :func:`start`)."""
+def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, stop=None,
+            callbacks=()):
+    """Continue the run in ``run_dir`` from its last readable checkpoint (``warm``, ``stop``
+    and ``callbacks`` as for :func:`start`)."""
     from .config import load_toml, set_dotted
     from .runconfig import resolve
     from .simulation import Simulation
@@ -117,5 +119,5 @@ def restart(run_dir, overrides: dict | None = None, progress=True, warm=False, s
         with writing(d / "params.toml"):
             io.atomic_write_text(d / "params.toml", dumps_toml(params))
     out.collective(keep_aside)
-    sim.run(progress=progress)
+    sim.run(progress=progress, callbacks=callbacks)
     return sim

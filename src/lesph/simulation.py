@@ -129,6 +129,8 @@ class Simulation:
         self.sync_timers = False
         # the signal flags the loop looks at after every step (lesph run installs them)
         self.stop = None
+        # the callbacks of the current run() (lesph.callbacks); a step lands on their times
+        self.callbacks: list = []
         # the run whose checkpoint gives the initial state (lesph.init_from.Source; None: the
         # case's own); interpolated on rank 0 only, which deals the particles
         self.source = None
@@ -327,7 +329,8 @@ class Simulation:
         # schedule on after writing; a caller stepping by hand gets it moved here)
         if self.snapshots.next <= self.t:
             self.snapshots.advance(self.t)
-        target, label = min((t_end, "t_end"), (self.snapshots.next, "snapshot"))
+        target, label = min((t_end, "t_end"), (self.snapshots.next, "snapshot"),
+                            *((cb.next_t, "callback") for cb in self.callbacks))
         land = self.t + dt * (1 + TIME_TOL) >= target
         if land:
             dt = target - self.t
@@ -496,9 +499,13 @@ class Simulation:
                                   f"step {self.step_count}", path)
 
     # ------------------------------------------------------------------ main loop
-    def run(self, progress: bool = True) -> None:
-        """Advance to time.t_end (or time.max_steps), writing outputs on their schedules."""
+    def run(self, progress: bool = True, callbacks=()) -> None:
+        """Advance to time.t_end (or time.max_steps), writing outputs on their schedules and
+        calling the :class:`lesph.callbacks.Callback` s on theirs."""
         out = self.out
+        self.callbacks = list(callbacks)
+        for cb in self.callbacks:
+            cb.start(self.t)
         self._wall0 = time.perf_counter()
         t_end, max_steps = self.tp["t_end"], self.tp["max_steps"]
         if self.step_count == 0 and not self.series:
@@ -538,6 +545,9 @@ class Simulation:
                     if out:
                         out.write_checkpoint(self)
                     last_checkpoint = time.perf_counter()
+                for cb in self.callbacks:
+                    if cb.due(self, eps):
+                        cb(self)
                 bar.update(self.t, self.step_count, self.dt, self.dt_limit)
                 signum = self.comm.max(self.stop.signum if self.stop is not None else 0)
                 if signum:
@@ -550,3 +560,6 @@ class Simulation:
             if not out.pvd.entries or out.pvd.entries[-1][0] < self.t:
                 out.write_snapshot(self)
             out.write_checkpoint(self)
+        for cb in self.callbacks:
+            if cb.at_end and cb.last_step != self.step_count:
+                cb(self)

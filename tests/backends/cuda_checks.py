@@ -218,7 +218,10 @@ def series_errors(gs, cs) -> dict:
 # filter between steps) and the 3D path; on the simulator the runs of delta_les and
 # delta_sph are slow (a step launches the bodies whose RHS is checked above, through the
 # same integrator as the other two)
-RUNS = ([("ql_delta_les", 2), ("sps", 2), ("ql_delta_les", 3)]
+# (the 3D run under -m slow on the simulator: the 3D bodies are checked by its right-hand side
+# above, and the 3D simulator run was a sixth of this file's CI time)
+RUNS = ([("ql_delta_les", 2), ("sps", 2),
+         pytest.param("ql_delta_les", 3, marks=SLOW_ON_SIM)]
         + [pytest.param(s, 2, marks=SLOW_ON_SIM) for s in ("delta_les", "delta_sph")])
 
 
@@ -301,7 +304,9 @@ def test_wall_case_run_equals_cpu(case, name, extra, steps):
     assert max(errs.values()) < TOL_RUN, {k: v for k, v in errs.items() if v > 1e-13}
 
 
-def test_two_runs_are_bitwise_identical():
+# on the simulator under -m slow: the restart check below compares two runs bitwise too
+@pytest.mark.parametrize("_", [pytest.param(0, marks=SLOW_ON_SIM)])
+def test_two_runs_are_bitwise_identical(_):
     _, a, _ = run_steps("cuda", "ql_delta_les", 2, steps=20 if GPU else 4)
     _, b, _ = run_steps("cuda", "ql_delta_les", 2, steps=20 if GPU else 4)
     for f in a:

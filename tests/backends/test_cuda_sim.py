@@ -4,11 +4,12 @@ so it cannot share this one, whose numba.cuda compiles real PTX).
 
 The child checks, on tiny cases: the cell sort and neighbour table equal the CPU's exactly; the
 reductions; one right-hand side of every scheme in 2D and of ql_delta_les in 3D against the CPU
-backend and the dense NumPy references (1e-12); 5-step runs of ql_delta_les (2D, 3D) and sps
+backend and the dense NumPy references (1e-12); 5-step runs of ql_delta_les and sps in 2D
 against the CPU (1e-11, every time-series column); a dam break (walls, gravity, free surface);
-two runs bitwise equal; a restart bitwise equal to an uninterrupted run.  The slow variant
-(``pytest -m slow``) adds the 3D right-hand side of the other three schemes and the runs of
-delta_les and delta_sph.  ``pytest -s`` prints the parity table.
+a restart bitwise equal to an uninterrupted run.  The slow variant (``pytest -m slow``) adds
+the 3D right-hand side of the other three schemes, the 3D run of ql_delta_les, the runs of
+delta_les and delta_sph, two runs bitwise equal and the case files.  ``pytest -s`` prints the
+parity table.
 """
 
 import json
@@ -46,8 +47,7 @@ def run_checks(tmp_path, markers: str) -> list[dict]:
     for (check, scheme, dim), (v, out) in sorted(worst.items()):
         print(f"  {check:<26} {scheme:<13} {dim}D  worst {v:.1e} ({out})")
     assert {"cell sort and table", "one RHS, CUDA vs CPU", "one RHS, CUDA vs dense",
-            "two CUDA runs", "restart", "dam_break, 2 steps, CUDA vs CPU"} <= {
-        row["check"] for row in rows}
+            "restart", "dam_break, 2 steps, CUDA vs CPU"} <= {row["check"] for row in rows}
     return [k for k in worst if k[0] == "one RHS, CUDA vs CPU"]
 
 

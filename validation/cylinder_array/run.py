@@ -52,18 +52,17 @@ def run(operator: str, res: int, threads: int) -> Path:
 
 
 def collect(operator: str, res: int, out: Path) -> dict:
-    from lesph import io as lio
+    from lesph.results import Results
     ex = example()
     p = {k: prm.default for k, prm in ex.case.PARAMS.items()} | {"L_dx": res}
-    cols, rows = lio.read_csv(out / "timeseries.csv")
-    series = {c: [r[k] for r in rows] for k, c in enumerate(cols)}
+    run = Results(out)
+    series = {c: list(v) for c, v in run.series.items()}
     # K of every row but the first (the fluid at rest)
     series = {c: v[1:] for c, v in series.items()}
     t = np.array(series["t"])
     K = np.array([ex.drag_coefficient(p, {c: v[:n] for c, v in series.items()})["K_force"]
                   for n in range(1, len(t) + 1)])
-    ck = sorted((out / "checkpoints").glob("*.h5"))[-1]
-    arrays = lio.read_checkpoint(ck)[0]
+    arrays = run.checkpoint()
     body = arrays["m"][arrays["kind"] == 0].sum() * p["g"]
     DATA.mkdir(exist_ok=True)
     np.savetxt(DATA / f"{operator}_{res}.csv", np.c_[t, K, series["cyl_Fx"], series["cyl_Fpx"],

@@ -33,6 +33,7 @@ STEPS = 1000
 
 
 def run(scheme: str, H_dx: int, settle: int, shift_scale: float = 1.0) -> dict:
+    from lesph.callbacks import Callback
     from lesph.cases import hydrostatic_tank as ht
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
@@ -46,13 +47,12 @@ def run(scheme: str, H_dx: int, settle: int, shift_scale: float = 1.0) -> dict:
     settle_wall = time.perf_counter() - t0
     t0 = time.perf_counter()
     speeds = []
-    sim.record()
-    for _ in range(STEPS):
-        sim.step()
-        sim.record()
+
+    def sample(sim):
         st = sim.state
         fl = st.kind == 0
         speeds.append((sim.t, float(np.linalg.norm(st.u[:, fl], axis=0).max()) / sim.setup.U))
+    sim.run(progress=False, callbacks=[Callback(sample, every_steps=1)])
     wall = time.perf_counter() - t0
     st, cp, dx = sim.state, params["hydrostatic_tank"], sim.setup.dx
     fl = st.kind == 0

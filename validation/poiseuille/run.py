@@ -36,6 +36,7 @@ def variant(scheme: str, operator: str | None) -> str:
 
 
 def run(scheme: str, res: int, operator: str | None = None, threads: int = 0) -> dict:
+    from lesph.callbacks import Callback
     from lesph.cases import poiseuille
     from lesph.runconfig import resolve
     from lesph.simulation import Simulation
@@ -50,20 +51,18 @@ def run(scheme: str, res: int, operator: str | None = None, threads: int = 0) ->
     cp = params["poiseuille"]
     T = cp["H"] ** 2 / cp["nu"]
     params["time"]["t_end"] = T_END * T
-    params["output"]["snapshot_every"] = EVERY * T
     sim = Simulation(params)
     sim.initialise()
     U = poiseuille.centreline_speed(cp)
     rows = []
+
+    def sample(sim):
+        st = sim.state
+        fl = st.kind == 0
+        e = np.abs(st.u[0, fl] - poiseuille.exact(cp, st.x[1, fl], sim.t)) / U
+        rows.append((sim.t / T, float(e.max())))
     t0 = time.perf_counter()
-    while sim.t < params["time"]["t_end"] * (1 - 1e-12):
-        sim.step()
-        if sim.snapshots.next <= sim.t * (1 + 1e-12):      # landed on a sample time
-            sim.snapshots.advance(sim.t)
-            st = sim.state
-            fl = st.kind == 0
-            e = np.abs(st.u[0, fl] - poiseuille.exact(cp, st.x[1, fl], sim.t)) / U
-            rows.append((sim.t / T, float(e.max())))
+    sim.run(progress=False, callbacks=[Callback(sample, every_t=EVERY * T)])
     wall = time.perf_counter() - t0
     st = sim.state
     fl = st.kind == 0
@@ -84,6 +83,7 @@ def table() -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from lesph.callbacks import Callback
     from lesph.cases import poiseuille
     from lesph.runconfig import resolve
     res_all = sorted({int(p.stem.rsplit("_", 1)[1]) for p in DATA.glob("*_*.csv")

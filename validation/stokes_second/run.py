@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import subprocess
 import sys
 from pathlib import Path
@@ -53,11 +52,8 @@ def run(operator: str, res: int, threads: int) -> Path:
 
 
 def snapshots(out: Path):
-    from lesph import io as lio
-    for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"',
-                           (out / "particles.pvd").read_text()):
-        pts, d = lio.read_vtp(out / f)
-        yield float(t), pts, d
+    from lesph.results import Results
+    return Results(out).snapshots()
 
 
 def collect(operator: str, res: int, out: Path) -> dict:

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import re
 import subprocess
 import sys
 from pathlib import Path
@@ -70,23 +69,21 @@ def profile_error(ex, q, x, u) -> float:
 
 
 def collect(operator: str, res: int, out: Path) -> dict:
-    from lesph import io as lio
+    from lesph.results import Results
     ex = example()
     p = {k: prm.default for k, prm in ex.case.PARAMS.items()} | {"gap_dx": res}
     s = ex.setup(p)
     q = dict(p, nu=s.nu)
     U = p["Omega"] * p["R1"]
     rows = []
-    for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"',
-                           (out / "particles.pvd").read_text()):
-        pts, d = lio.read_vtp(out / f)
+    run = Results(out)
+    for t, pts, d in run.snapshots():
         fl = d["kind"] == 0
         x, u = pts[:2, fl], d["velocity"][:2, fl]
         e = np.linalg.norm(u - ex.exact_velocity(q, x), axis=0) / U
         rows.append((float(t), e.max(), math.sqrt(np.mean(e * e)), profile_error(ex, q, x, u)))
     rows = np.array(rows)
-    cols, srows = lio.read_csv(out / "timeseries.csv")
-    series = {c: np.array([r[k] for r in srows]) for k, c in enumerate(cols)}
+    series = run.series
     T = ex.torque(q)
     last = series["t"] >= series["t"][-1] * 2 / 3
     Mi, Mo = series["inner_Mz"][last], series["outer_Mz"][last]
@@ -161,10 +158,8 @@ def figure(results: dict) -> None:
     fine = [(op, r) for (op, r) in results if op == OPERATORS[0]]
     if fine:
         op, r = max(fine, key=lambda k: k[1])
-        from lesph import io as lio
-        f = re.findall(r'file="([^"]+)"', (HERE / "runs" / f"{op}_{r}" / "particles.pvd")
-                       .read_text())[-1]
-        pts, d = lio.read_vtp(HERE / "runs" / f"{op}_{r}" / f)
+        from lesph.results import Results
+        _, pts, d = Results(HERE / "runs" / f"{op}_{r}").snapshot()
         fl = d["kind"] == 0
         x, u = pts[:2, fl], d["velocity"][:2, fl]
         rad = np.hypot(x[0], x[1])

@@ -15,10 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import io
 from ..budget import HEATS
-from ..config import load_toml
-from .data import ReportError, read_series
+from ..results import Results, ResultsError
+from .data import ReportError
 
 
 def probe_columns(series: dict) -> list[str]:
@@ -39,11 +38,11 @@ def report_run(d, out: Path, command: str = "") -> list[str]:
     """Figures of the run in ``d`` written into ``out`` (prefixed with the run's name) and the
     markdown lines of its section."""
     d = Path(d)
-    for f in ("params.toml", "timeseries.csv"):
-        if not (d / f).is_file():
-            raise ReportError(f"{d}: no {f} (not a lesph run directory, or not started)")
-    params = load_toml(d / "params.toml")
-    series = read_series(d / "timeseries.csv")
+    try:
+        run = Results(d)
+        params, series = run.params, run.series
+    except ResultsError as e:
+        raise ReportError(str(e)) from None
     if len(series.get("t", ())) < 1:
         raise ReportError(f"{d}: the time series is empty")
     name = d.name
@@ -107,11 +106,8 @@ def report_run(d, out: Path, command: str = "") -> list[str]:
         md += [""]
 
     # the last snapshot's fields
-    pvd = d / "particles.pvd"
-    entries = io.PVDIndex(pvd).entries if pvd.is_file() else []
-    if entries:
-        ts, rel = entries[-1]
-        pts, f = io.read_vtp(d / rel)
+    if run.times:
+        ts, pts, f = run.snapshot()
         fields = out / f"{name}_fields.png"
         if _fields_figure(plt, pts, f, ts, fields, name):
             md += [f"![fields at t = {ts:g}]({fields.name})", ""]
