@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -29,22 +28,19 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 DATA = HERE / "data"
+sys.path.insert(0, str(HERE.parent))
+from casefile_runs import module, run_once  # noqa: E402
+
 EXAMPLE = HERE / "sloshing_case.py"
 
 
 def example():
-    """The case file's module (its functions: the exact solution, the metrics)."""
-    from lesph.cases import load_file
-    return load_file(EXAMPLE, register_it=False).module
+    return module(EXAMPLE)
 
 
 def run(res: int, threads: int) -> Path:
-    out = HERE / "runs" / str(res)
-    if not list((out / "checkpoints").glob("*.h5")):
-        subprocess.run([sys.executable, "-m", "lesph", "run", str(EXAMPLE), "--out", str(out),
-                        "--set", f"sloshing.H_dx={res}", "--set", f"numerics.threads={threads}",
-                        "--set", "output.snapshot_every=0.6", "--quiet"], check=True)
-    return out
+    return run_once(EXAMPLE, HERE / "runs" / str(res),
+                    {"sloshing.H_dx": res, "output.snapshot_every": 0.6}, threads)
 
 
 def collect(res: int, out: Path) -> dict:

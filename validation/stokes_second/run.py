@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -30,25 +29,21 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 DATA = HERE / "data"
+sys.path.insert(0, str(HERE.parent))
+from casefile_runs import module, run_once  # noqa: E402
+
 EXAMPLE = ROOT / "examples" / "stokes_second.py"
 OPERATORS = ("monaghan_gingold", "morris")
 
 
 def example():
-    """The case file's module (its functions: the exact solution, the metrics)."""
-    from lesph.cases import load_file
-    return load_file(EXAMPLE, register_it=False).module
+    return module(EXAMPLE)
 
 
 def run(operator: str, res: int, threads: int) -> Path:
-    out = HERE / "runs" / f"{operator}_{res}"
-    if not list((out / "checkpoints").glob("*.h5")):
-        subprocess.run([sys.executable, "-m", "lesph", "run", str(EXAMPLE), "--out", str(out),
-                        "--set", f"stokes_second.H_dx={res}",
-                        "--set", f"delta_sph.viscous_operator={operator}",
-                        "--set", f"numerics.threads={threads}", "--set",
-                        "output.snapshot_every=0.0625", "--quiet"], check=True)
-    return out
+    return run_once(EXAMPLE, HERE / "runs" / f"{operator}_{res}",
+                    {"stokes_second.H_dx": res, "delta_sph.viscous_operator": operator,
+                     "output.snapshot_every": 0.0625}, threads)
 
 
 def snapshots(out: Path):

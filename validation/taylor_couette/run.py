@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -32,24 +31,21 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 DATA = HERE / "data"
+sys.path.insert(0, str(HERE.parent))
+from casefile_runs import module, run_once  # noqa: E402
+
 EXAMPLE = ROOT / "examples" / "taylor_couette.py"
 OPERATORS = ("monaghan_gingold", "morris")
 
 
 def example():
-    """The case file's module (its functions: the exact solution, the metrics)."""
-    from lesph.cases import load_file
-    return load_file(EXAMPLE, register_it=False).module
+    return module(EXAMPLE)
 
 
 def run(operator: str, res: int, threads: int) -> Path:
-    out = HERE / "runs" / f"{operator}_{res}"
-    if not list((out / "checkpoints").glob("*.h5")):
-        subprocess.run([sys.executable, "-m", "lesph", "run", str(EXAMPLE), "--out", str(out),
-                        "--set", f"taylor_couette.gap_dx={res}",
-                        "--set", f"delta_sph.viscous_operator={operator}",
-                        "--set", f"numerics.threads={threads}", "--quiet"], check=True)
-    return out
+    return run_once(EXAMPLE, HERE / "runs" / f"{operator}_{res}",
+                    {"taylor_couette.gap_dx": res, "delta_sph.viscous_operator": operator},
+                    threads)
 
 
 def profile_error(ex, q, x, u) -> float:
