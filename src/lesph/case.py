@@ -42,13 +42,15 @@ from .forces import force_columns
 from .geometry import (SDF, Ball, Block, Circle, Cylinder, Polygon, Predicate, Region, Sphere,
                        fill, lattice, lattice_in, projector, wall_layers)
 from .kernels import kernel_radius, smoothing_length
+from .mesh import Mesh
 from .motion import Motion
 from .particle_file import nearest_distances, read_particles
 from .particles import FLUID, WALL, Particles
 from .probes import points_on_line, velocity_columns
 from .schemes.base import Setup
 
-__all__ = ["Ball", "Block", "Box", "Case", "Circle", "ConfigError", "Cylinder", "FLUID", "Motion",
+__all__ = ["Ball", "Block", "Box", "Case", "Circle", "ConfigError", "Cylinder", "FLUID", "Mesh",
+           "Motion",
            "Param",
            "Particles", "Polygon", "Predicate", "Region", "SDF", "Setup", "Sphere", "WALL",
            "fill", "force_columns", "kernel_radius", "lattice", "lattice_in", "points_on_line",
