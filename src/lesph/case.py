@@ -41,6 +41,7 @@ from .domain import Box
 from .forces import force_columns
 from .geometry import (SDF, Ball, Block, Circle, Cylinder, Polygon, Predicate, Region, Sphere,
                        fill, lattice, lattice_in, projector, wall_layers)
+from .initial import fluid_state, hydrostatic_pressure
 from .kernels import kernel_radius, smoothing_length
 from .mesh import Mesh
 from .motion import Motion
@@ -53,7 +54,8 @@ __all__ = ["Ball", "Block", "Box", "Case", "Circle", "ConfigError", "Cylinder", 
            "Motion",
            "Param",
            "Particles", "Polygon", "Predicate", "Region", "SDF", "Setup", "Sphere", "WALL",
-           "fill", "force_columns", "kernel_radius", "lattice", "lattice_in", "points_on_line",
+           "fill", "fluid_state", "force_columns", "hydrostatic_pressure", "kernel_radius",
+           "lattice", "lattice_in", "points_on_line",
            "projector", "read_particles", "smoothing_length", "velocity_columns", "wall_layers"]
 
 
