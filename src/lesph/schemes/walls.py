@@ -66,13 +66,13 @@ FluidRatesOut = outputs("FluidRatesOut", __name__, dxdt_f=VECTOR, acc_f=VECTOR, 
 RATES = ("dxdt_f", "acc_f", "drho_f")
 
 
-@lru_cache(maxsize=None)
 def rigid_ops(DIM, ROTATION):
     """Inline kinematics of a particle i of a moving body b from the tables of
     :mod:`lesph.motion` in the inputs P: ``velocity(i, b, P)`` = V + Omega x r and
     ``acceleration(i, b, P)`` = A + alpha x r + Omega x (Omega x r), r = x_i - c_b (minimum
     image), by :func:`rigid_body_velocity_i` and :func:`rigid_body_acceleration_i`; without
-    ROTATION V and A (no body rotates: nothing else is computed)."""
+    ROTATION V and A (no body rotates: nothing else is computed).  Made afresh for each body
+    (not cached): an inline function taking P is never shared by bodies whose P differ."""
     v = vector_ops(DIM)
     load = v.load
     if DIM == 2:
@@ -263,9 +263,14 @@ def fluid_rates_body(DIM, TRANSPORT, BUDGET, NB, MOTION=False, ROTATION=False):
             store(O.dxdt_f, i, load(P.dxdt, i) if TRANSPORT else load(P.u, i))
             store(O.acc_f, i, axpy(1.0, g, load(P.acc, i)))
             O.drho_f[i] = P.drho[i]
-        elif MOTION and P.body[i] > 0:
-            store(O.dxdt_f, i, rigid_velocity(i, P.body[i], P))
-            store(O.acc_f, i, rigid_acceleration(i, P.body[i], P))
+        elif MOTION:            # a constant: the branch is compiled out without moving bodies
+            b = P.body[i]
+            if b > 0:
+                store(O.dxdt_f, i, rigid_velocity(i, b, P))
+                store(O.acc_f, i, rigid_acceleration(i, b, P))
+            else:
+                store(O.dxdt_f, i, v.zero())
+                store(O.acc_f, i, v.zero())
             O.drho_f[i] = 0.0
         else:
             store(O.dxdt_f, i, v.zero())
