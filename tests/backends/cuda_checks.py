@@ -204,8 +204,12 @@ def series_errors(gs, cs) -> dict:
         energy = col in ("E_C", "E_residual") or col.startswith("Q_")
         E_scale = max(np.abs(series["E_K"][1]).max(), np.abs(series["E_P"][1]).max())
         # a force or velocity probe's components on the scale of their largest (one is
-        # round-off where the flow is symmetric)
-        force = [c for c in series if c[:-1] == col[:-1] and ("_F" in col or "_u" in col)]
+        # round-off where the flow is symmetric), a body's forces and moments on the scale of
+        # all its loads (a turning cylinder's net force is round-off, its moment is not)
+        body = col.split("_")[0]
+        force = ([c for c in series if c.split("_")[0] == body and ("_F" in c or "_M" in c)]
+                 if ("_F" in col or "_M" in col) else
+                 [c for c in series if c[:-1] == col[:-1] and "_u" in col])
         ref = (np.array([E_scale]) if energy else
                series["sum_m_abs_u"][1] if col.startswith("P_") else
                np.concatenate([series[c][1] for c in force]) if force else b)
