@@ -20,6 +20,16 @@ from . import io
 from .config import load_toml
 
 
+def columns(cols, rows) -> dict[str, np.ndarray]:
+    """CSV rows (:func:`lesph.io.read_csv`) as columns: float arrays, string arrays for the
+    non-numeric ones (dt_limit)."""
+    out = {}
+    for k, c in enumerate(cols):
+        v = [r[k] for r in rows]
+        out[c] = np.array(v, dtype=float if all(isinstance(x, float) for x in v) else str)
+    return out
+
+
 class ResultsError(RuntimeError):
     """A run directory lacks what was asked of it (one line naming the file)."""
 
@@ -54,12 +64,7 @@ class Results:
                 cols, rows = io.read_csv(path)
             except (OSError, ValueError) as e:
                 raise ResultsError(f"{path}: {e}") from None
-            out = {}
-            for k, c in enumerate(cols):
-                v = [r[k] for r in rows]
-                out[c] = np.array(v, dtype=float if all(isinstance(x, float) for x in v)
-                                  else str)
-            self._series = out
+            self._series = columns(cols, rows)
         return self._series
 
     def _entries(self) -> list[tuple[float, str]]:

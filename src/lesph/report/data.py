@@ -13,6 +13,7 @@ from ..config import load_toml
 from ..domain import Box
 from ..kernels import kernel_radius, smoothing_length
 from ..mls import fill_holes, mls_to_grid
+from ..results import columns
 from ..schemes import REPORT_ORDER, SCHEMES
 from .metrics import transition_time
 
@@ -98,11 +99,7 @@ def read_columns(path) -> dict[str, np.ndarray]:
         raise ReportError(str(e)) from None
     if not rows:
         raise ReportError(f"{path} has no rows")
-    out = {}
-    for k, c in enumerate(cols):
-        v = [r[k] for r in rows]
-        out[c] = np.array(v, dtype=float if all(isinstance(x, float) for x in v) else str)
-    return out
+    return columns(cols, rows)
 
 
 def read_series(path: Path) -> dict[str, np.ndarray]:
